@@ -1,0 +1,174 @@
+"""Command line interface ``mapof-hybrid``: the only place that prints or writes files.
+
+Each subcommand is a pair ``_add_<name>(subparsers)`` / ``_cmd_<name>(args) -> int``
+registered in :data:`_COMMANDS`. Errors of the :class:`MapofError` family become a
+one-line message on stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import __version__
+from .errors import MapofError
+from .params import Gains
+
+__all__ = ["main"]
+
+
+# --------------------------------------------------------------------------- helpers
+def add_gain_arguments(p: argparse.ArgumentParser) -> None:
+    """``--gains paper`` or the four ``--k-*`` gains (shared by several subcommands)."""
+    p.add_argument(
+        "--gains",
+        choices=["paper"],
+        default=None,
+        help="use the paper's gains (Section V); default when no --k-* is given",
+    )
+    for name in ("k-eta", "k-zeta", "k-d", "k-g"):
+        p.add_argument(f"--{name}", type=float, default=None, metavar="VALUE")
+
+
+def gains_from_args(args: argparse.Namespace) -> Gains:
+    """Build :class:`Gains` from ``--gains paper`` or ``--k-*`` (missing ones from the paper)."""
+    from . import paper
+
+    given = {
+        "k_eta": args.k_eta,
+        "k_zeta": args.k_zeta,
+        "k_d": args.k_d,
+        "k_g": args.k_g,
+    }
+    if args.gains == "paper" and any(v is not None for v in given.values()):
+        raise MapofError("use either --gains paper or --k-eta/--k-zeta/--k-d/--k-g, not both")
+    base = paper.GAINS
+    return Gains(**{k: (getattr(base, k) if v is None else v) for k, v in given.items()})
+
+
+def jsonable(obj: Any) -> Any:
+    """Convert numpy values, complex numbers, enums and dataclasses for ``json.dump``."""
+    import dataclasses
+    import enum
+
+    if isinstance(obj, dict):
+        return {str(jsonable(k)) if not isinstance(k, str) else k: jsonable(v)
+                for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return jsonable(obj.tolist())
+    if isinstance(obj, enum.IntEnum):
+        return int(obj)
+    if isinstance(obj, enum.Enum):
+        return obj.value
+    if isinstance(obj, complex | np.complexfloating):
+        return {"re": float(obj.real), "im": float(obj.imag)}
+    if isinstance(obj, np.integer):
+        return int(obj)
+    if isinstance(obj, np.floating | float):
+        f = float(obj)
+        if f != f or f in (float("inf"), float("-inf")):
+            return str(f)
+        return f
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return jsonable(dataclasses.asdict(obj))
+    return obj
+
+
+def write_json(path: str | Path, payload: Any) -> None:
+    """Write ``payload`` as indented JSON (parents created)."""
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    p.write_text(json.dumps(jsonable(payload), indent=2) + "\n")
+
+
+def _fmt_eig(z: complex) -> str:
+    if abs(z.imag) < 1e-12:
+        return f"{z.real:+.6f}"
+    return f"{z.real:+.6f}{z.imag:+.6f}j"
+
+
+# --------------------------------------------------------------------------- modes
+def _add_modes(sub: Any) -> None:
+    p = sub.add_parser(
+        "modes", help="mode matrices A_1..A_4 (Eq. 17), eigenvalues, Hurwitz flags"
+    )
+    add_gain_arguments(p)
+    p.add_argument("--json", metavar="FILE", help="also write the result as JSON")
+
+
+def _cmd_modes(args: argparse.Namespace) -> int:
+    from .modes import is_hurwitz, mode_matrices
+
+    gains = gains_from_args(args)
+    As = mode_matrices(gains)
+    eig = {str(int(m)): np.linalg.eigvals(A) for m, A in As.items()}
+    hurwitz = {str(int(m)): is_hurwitz(A) for m, A in As.items()}
+    print(
+        f"gains: k_eta={gains.k_eta:g} k_zeta={gains.k_zeta:g} "
+        f"k_d={gains.k_d:g} k_g={gains.k_g:g}"
+    )
+    print("state x = [eta - xi; -xi'] (Eq. 14); A_p = block (x) I_2 (Eq. 17)")
+    for m, A in As.items():
+        k = str(int(m))
+        ev = sorted(set(np.round(eig[k], 12)), key=lambda z: (z.real, z.imag))
+        print(f"\nmode {k} ({m.name.lower()}): Hurwitz={hurwitz[k]}")
+        for row in A:
+            print("  [" + " ".join(f"{v:9.4f}" for v in row) + " ]")
+        print("  eigenvalues (each twice): " + ", ".join(_fmt_eig(complex(z)) for z in ev))
+    if args.json:
+        write_json(
+            args.json,
+            {
+                "gains": gains,
+                "A": {str(int(m)): A for m, A in As.items()},
+                "eigenvalues": eig,
+                "hurwitz": hurwitz,
+            },
+        )
+    return 0
+
+
+# --------------------------------------------------------------------------- main
+_COMMANDS: dict[str, tuple[Callable[[Any], None], Callable[[argparse.Namespace], int]]] = {
+    "modes": (_add_modes, _cmd_modes),
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argparse parser with every registered subcommand."""
+    parser = argparse.ArgumentParser(
+        prog="mapof-hybrid",
+        description="MAPOF collision avoidance: model, analysis, certificates, simulation.",
+    )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for add, _ in _COMMANDS.values():
+        add(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``mapof-hybrid``; returns the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    _, run = _COMMANDS[args.command]
+    try:
+        return run(args)
+    except MapofError as exc:
+        print(f"mapof-hybrid {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
