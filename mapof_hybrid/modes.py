@@ -69,7 +69,7 @@ def mode_matrices(gains: Gains) -> dict[Mode, NDArray[np.float64]]:
     Examples
     --------
     >>> from mapof_hybrid.paper import GAINS
-    >>> mode_matrices(GAINS)[Mode.REPULSION][2, 0]
+    >>> float(mode_matrices(GAINS)[Mode.REPULSION][2, 0])
     20.0
     """
     return {m: np.kron(block_matrix(gains, m), _I2) for m in Mode}
