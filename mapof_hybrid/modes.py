@@ -72,7 +72,7 @@ def mode_matrices(gains: Gains) -> dict[Mode, NDArray[np.float64]]:
     >>> float(mode_matrices(GAINS)[Mode.REPULSION][2, 0])
     20.0
     """
-    return {m: np.kron(block_matrix(gains, m), _I2) for m in Mode}
+    return {m: np.asarray(np.kron(block_matrix(gains, m), _I2), dtype=np.float64) for m in Mode}
 
 
 def _mode(mode: Mode | int) -> Mode:
