@@ -23,6 +23,13 @@ from .params import Gains, Geometry
 
 __all__ = [
     "DwellReport",
+    "Passage",
+    "critical_speed",
+    "energy_speed_bound",
+    "entry_speed_for_exit_time",
+    "radial_speed_for_min_distance",
+    "mode1_max_speed_from_rest",
+    "mode4_passage",
     "DwellValues",
     "T_D1_bound",
     "T_D2_corollary",
@@ -320,3 +327,222 @@ def dwell_report(
             rho=rho_, r_m=geometry.r_m, mu=mu_, T_t=tt,
         )
     return DwellReport(gains, geometry, rho_, mu_, tt, out, tuple(notes))
+
+
+# ----------------------------------------------------------------- T_t itself (mode 4)
+@dataclass(frozen=True)
+class Passage:
+    """One passage through the security disk under mode 4 alone (Eq. 8, F_4).
+
+    Relative position ``z = xi - zeta`` obeys ``z'' = k_zeta z - k_d z'``; the UAV
+    enters at ``|z| = r_m`` with speed ``speed`` at ``angle`` from the inward
+    normal (0 = straight at the obstacle).
+
+    Attributes
+    ----------
+    speed, angle : float
+        Entry speed (m/s) and angle (rad).
+    exit_time : float
+        First ``t > 0`` with ``|z(t)| = r_m`` (``inf``: never, the entry is on the
+        stable manifold and the UAV converges to the obstacle).
+    min_distance : float
+        ``min_t |z(t)|`` over the passage, m (0: it reaches the obstacle).
+    t_min : float
+        When the minimum is reached, s (``inf`` on the stable manifold).
+    reaches_obstacle : bool
+        Whether ``z(t) = 0`` for some finite ``t`` (a collision with the point
+        obstacle) or asymptotically.
+    """
+
+    speed: float
+    angle: float
+    exit_time: float
+    min_distance: float
+    t_min: float
+    reaches_obstacle: bool
+
+
+def _mode4_eigs(gains: Gains) -> tuple[float, float]:
+    h = 0.5 * gains.k_d
+    s = math.sqrt(h * h + gains.k_zeta)
+    return -h + s, -h - s
+
+
+def critical_speed(gains: Gains, r_m: float) -> float:
+    """Radial entry speed on the stable manifold of mode 4: ``r_m |lambda_-|``, m/s.
+
+    ``lambda_- = -k_d/2 - sqrt(k_d^2/4 + k_zeta)`` is the stable eigenvalue of
+    A_4, i.e. the paper's printed alpha_4 (Eq. 23). Entering straight at this
+    speed the UAV converges to the obstacle and never leaves zone 4; faster, it
+    reaches the obstacle in finite time.
+    """
+    r = _pos("r_m", r_m)
+    return r * abs(_mode4_eigs(gains)[1])
+
+
+def mode4_passage(gains: Gains, r_m: float, speed: float, angle: float = 0.0) -> Passage:
+    """Exact exit time and minimum distance of one mode-4 passage (closed form + brentq).
+
+    Parameters
+    ----------
+    gains : Gains
+    r_m : float
+        Security radius, m.
+    speed : float
+        Entry speed > 0, m/s.
+    angle : float, default 0
+        Angle between the entry velocity and the inward normal, ``0 <= angle < pi/2``.
+
+    Returns
+    -------
+    Passage
+
+    Notes
+    -----
+    ``z(t) = e^{l1 t} u + e^{l2 t} w`` with ``u = (v0 - l2 z0)/(l1 - l2)``,
+    ``w = (l1 z0 - v0)/(l1 - l2)``. With ``X = e^{(l1 - l2) t}``,
+    ``d|z|^2/dt`` has the sign of ``l1 |u|^2 X^2 + (l1 + l2) u.w X + l2 |w|^2``,
+    a quadratic with exactly one positive root (``l2 < 0 < l1``): ``|z|`` falls
+    to its minimum once and then grows, so the exit time is the unique root of
+    ``|z(t)| = r_m`` after ``t_min``.
+
+    Raises
+    ------
+    ParameterError
+        Non-positive speed or radius, angle outside ``[0, pi/2)``.
+    """
+    from scipy.optimize import brentq
+
+    r = _pos("r_m", r_m)
+    v = _pos("speed", speed)
+    th = _num("angle", angle)
+    if not 0.0 <= th < 0.5 * math.pi:
+        raise ParameterError(f"angle must be in [0, pi/2) (inward entry), got {th!r}")
+    l1, l2 = _mode4_eigs(gains)
+    z0 = (r, 0.0)
+    v0 = (-v * math.cos(th), v * math.sin(th))
+    den = l1 - l2
+    u = ((v0[0] - l2 * z0[0]) / den, (v0[1] - l2 * z0[1]) / den)
+    w = ((l1 * z0[0] - v0[0]) / den, (l1 * z0[1] - v0[1]) / den)
+    uu = u[0] ** 2 + u[1] ** 2
+    ww = w[0] ** 2 + w[1] ** 2
+    uw = u[0] * w[0] + u[1] * w[1]
+    if uu <= (1e-15 * r) ** 2:  # on the stable manifold
+        return Passage(v, th, math.inf, 0.0, math.inf, True)
+    qa, qb, qc = l1 * uu, (l1 + l2) * uw, l2 * ww
+    X = (-qb + math.sqrt(qb * qb - 4 * qa * qc)) / (2 * qa)
+    t_min = max(math.log(X) / den, 0.0) if X > 0 else 0.0
+
+    def dist2(t: float) -> float:
+        e1, e2 = math.exp(l1 * t), math.exp(l2 * t)
+        return (e1 * u[0] + e2 * w[0]) ** 2 + (e1 * u[1] + e2 * w[1]) ** 2
+
+    dmin = math.sqrt(max(dist2(t_min), 0.0))
+    # collinear, opposite u and w with |w| > |u|: z passes through 0 at t_min
+    cross = u[0] * w[1] - u[1] * w[0]
+    hits = abs(cross) <= 1e-12 * math.sqrt(uu * ww) and uw < 0 and ww > uu
+    if hits:
+        dmin = 0.0
+    hi = t_min + 1.0 / l1
+    while dist2(hi) < r * r:
+        hi = t_min + 2.0 * (hi - t_min)
+    t_exit = brentq(lambda t: dist2(t) - r * r, t_min, hi, xtol=1e-14, rtol=1e-15)
+    return Passage(v, th, float(t_exit), dmin, t_min, hits)
+
+
+def mode1_max_speed_from_rest(gains: Gains, distance: float) -> float:
+    """Exact maximum speed under mode 1 alone starting at rest ``distance`` from eta.
+
+    From rest the motion stays on the line to the target: ``v(t) = k_eta d g(t)``
+    with ``g`` the impulse response of ``s^2 + k_d s + k_eta``; its maximum is at
+    ``g'(t) = 0`` (overdamped: ``t = ln(l2/l1)/(l1 - l2)``), computed here from
+    the closed form, m/s.
+    """
+    d = _pos("distance", distance)
+    h = 0.5 * gains.k_d
+    disc = h * h - gains.k_eta
+    if disc > 0:
+        s = math.sqrt(disc)
+        l1, l2 = -h + s, -h - s
+        t = math.log(l2 / l1) / (l1 - l2)
+        g = (math.exp(l1 * t) - math.exp(l2 * t)) / (l1 - l2)
+    elif disc < 0:
+        w = math.sqrt(-disc)
+        t = math.atan2(w, h) / w
+        g = math.exp(-h * t) * math.sin(w * t) / w
+    else:
+        t = 1.0 / h
+        g = t * math.exp(-h * t)
+    return gains.k_eta * d * g
+
+
+def energy_speed_bound(
+    gains: Gains, geometry: Geometry, distance_to_target: float, speed0: float = 0.0
+) -> float:
+    """Speed bound at the first entry into zone 4 from energy functions of modes 1-3, m/s.
+
+    Assumes the route of a first approach: mode 1 from the start, then one
+    avoidance mode (2 or 3) entered inside the detection disk, then zone 4.
+    ``E_1 = |xi'|^2/2 + k_eta |xi - eta|^2/2`` and
+    ``E_g = |xi'|^2/2 + k_g |xi - g|^2/2`` are non-increasing along their modes
+    (``E' = -k_d |xi'|^2``), and ``|xi - g| <= r_d + goal_offset`` inside the
+    detection disk, so
+    ``v^2 <= speed0^2 + k_eta d_0^2 + k_g (r_d + goal_offset)^2``.
+    """
+    d0 = _num("distance_to_target", distance_to_target)
+    v0 = _num("speed0", speed0)
+    if d0 < 0 or v0 < 0:
+        raise ParameterError(
+            f"distance_to_target and speed0 must be >= 0, got {d0!r}, {v0!r}"
+        )
+    R = geometry.r_d + geometry.goal_offset
+    return math.sqrt(v0 * v0 + gains.k_eta * d0 * d0 + gains.k_g * R * R)
+
+
+def radial_speed_for_min_distance(gains: Gains, r_m: float, mu: float) -> float:
+    """Radial entry speed whose mode-4 passage comes exactly within ``mu`` of the obstacle.
+
+    The radial minimum distance decreases from ``r_m`` (speed 0) to 0 (critical
+    speed, :func:`critical_speed`); the root is found by brentq, m/s.
+    """
+    from scipy.optimize import brentq
+
+    r = _pos("r_m", r_m)
+    m = _pos("mu", mu)
+    if m >= r:
+        raise ParameterError(f"mu must satisfy 0 < mu < r_m, got mu={m!r}, r_m={r!r}")
+    vc = critical_speed(gains, r)
+    return float(brentq(lambda v: mode4_passage(gains, r, v).min_distance - m,
+                        1e-9 * vc, vc * (1 - 1e-12), xtol=1e-13, rtol=1e-15))
+
+
+def entry_speed_for_exit_time(
+    gains: Gains, r_m: float, T: float, angle: float = 0.0
+) -> float:
+    """Entry speed below the critical one whose mode-4 passage lasts exactly ``T`` s.
+
+    Along a fixed angle the passage time grows with the entry speed (without
+    bound as the speed approaches the stable manifold for ``angle = 0``); the
+    root is found by brentq on ``(0, critical_speed)``, m/s.
+
+    Raises
+    ------
+    ParameterError
+        If no speed below the critical one gives a passage of ``T`` s.
+    """
+    from scipy.optimize import brentq
+
+    r = _pos("r_m", r_m)
+    T_ = _pos("T", T)
+    vc = critical_speed(gains, r)
+    lo, hi = 1e-9 * vc, vc * (1 - 1e-12)
+
+    def g(v: float) -> float:
+        return mode4_passage(gains, r, v, angle).exit_time - T_
+
+    if g(lo) > 0 or g(hi) < 0:
+        raise ParameterError(
+            f"no entry speed below the critical {vc:.6g} m/s gives a passage of T={T_!r} s "
+            f"at angle={angle!r}"
+        )
+    return float(brentq(g, lo, hi, xtol=1e-13, rtol=1e-15))
