@@ -232,7 +232,7 @@ angle = st.floats(0, 2 * math.pi, allow_nan=False)
 @st.composite
 def configs(draw):
     zeta = np.array([draw(coord), draw(coord)])
-    D = draw(st.floats(8.0, 40.0))
+    D = draw(st.floats(8.01, 40.0))  # >= r_d with room for rounding under rigid motions
     phi = draw(angle)
     eta = zeta + D * np.array([math.cos(phi), math.sin(phi)])
     r = draw(st.floats(0.0, 10.0))
