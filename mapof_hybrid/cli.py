@@ -136,9 +136,106 @@ def _cmd_modes(args: argparse.Namespace) -> int:
     return 0
 
 
+# --------------------------------------------------------------------------- bounds
+def _add_bounds(sub: Any) -> None:
+    p = sub.add_parser(
+        "bounds",
+        help="constants a, alpha^-, alpha^+ (Eq. 20-24) and dwell times (Eq. 26-28, 37) "
+        "under the paper's, the tight and the classical readings",
+    )
+    add_gain_arguments(p)
+    p.add_argument("--rho", type=float, default=None, help="rho of Eq. (27) (default 0.1)")
+    p.add_argument("--mu", type=float, default=None, help="mu of Eq. (26), m (default 0.05)")
+    p.add_argument("--T-t", dest="T_t", type=float, default=None,
+                   help="T_t for Eq. (28), (37); default: each reading's Eq. (26)")
+    p.add_argument("--json", metavar="FILE", help="also write the result as JSON")
+
+
+def _fmt_num(x: float, width: int = 9) -> str:
+    return f"{x:{width}.4f}" if x == x and abs(x) != float("inf") else f"{x!s:>{width}}"
+
+
+def _cmd_bounds(args: argparse.Namespace) -> int:
+    from . import paper
+    from .dwell import dwell_report
+    from .expbounds import CONSTANT_LABELS, mode_constants
+
+    gains = gains_from_args(args)
+    rho = paper.RHO if args.rho is None else args.rho
+    mu = paper.MU_MIN if args.mu is None else args.mu
+    rep = dwell_report(gains, paper.GEOMETRY, rho, mu, T_t=args.T_t)
+    print(
+        f"gains: k_eta={gains.k_eta:g} k_zeta={gains.k_zeta:g} k_d={gains.k_d:g} "
+        f"k_g={gains.k_g:g}; rho={rho:g}, mu={mu:g} m, r_m={paper.GEOMETRY.r_m:g} m, "
+        f"T_t={'Eq. (26)' if args.T_t is None else args.T_t}"
+    )
+    print("\nper-mode bounds ||e^{A_p t}|| <= e^{a_p + c_p t}:")
+    consts = {}
+    for lab in rep.by_label:
+        mc = mode_constants(gains, lab)
+        consts[lab] = mc
+        row = "  ".join(
+            f"p{int(m)}: a={_fmt_num(b.a, 7)} c={_fmt_num(b.c, 8)}" for m, b in mc.bounds.items()
+        )
+        print(f"  {lab:9s} {row}")
+    hdr = ("label", "a", "alpha^-", "alpha^+", "T_t", "T_D1", "T_D2(28)", "T_D2(37)")
+    print("\n" + f"{hdr[0]:9s}" + "".join(f"{h:>10s}" for h in hdr[1:]))
+    for lab, v in rep.by_label.items():
+        vals = (v.a, v.alpha_minus, v.alpha_plus, v.T_t, v.T_D1, v.T_D2_theorem,
+                v.T_D2_corollary)
+        print(f"{lab:9s}" + "".join(" " + _fmt_num(x) for x in vals))
+    print("\npaper (Section V): T_t = 0.5, T_D1 = 1.60, T_D2 = 6.25")
+    for lab in rep.by_label:
+        print(f"  {lab}: {CONSTANT_LABELS[lab]}")
+        for n in rep.by_label[lab].notes:
+            print(f"    note: {n}")
+    for n in rep.notes:
+        print(f"note: {n}")
+    if args.json:
+        write_json(args.json, {"gains": gains, "rho": rho, "mu": mu, "T_t": args.T_t,
+                               "by_label": rep.by_label,
+                               "per_mode": {lab: {str(int(m)): b for m, b in mc.bounds.items()}
+                                            for lab, mc in consts.items()}})
+    return 0
+
+
+# --------------------------------------------------------------------------- check-paper
+def _add_check_paper(sub: Any) -> None:
+    p = sub.add_parser("check-paper", help="recompute every checkable claim of the paper")
+    p.add_argument("--json", metavar="FILE", help="also write {claims: [...]} as JSON")
+    p.add_argument("--strict", action="store_true",
+                   help="exit 1 if any claim is not reproduced")
+    p.add_argument("--verbose", "-v", action="store_true", help="print the explanations")
+
+
+def _cmd_check_paper(args: argparse.Namespace) -> int:
+    from .claims import Status, check_claims
+
+    results = check_claims()
+    w = max(len(r.id) for r in results)
+    print(f"{'claim':{w}s}  {'status':15s}  where")
+    for r in results:
+        print(f"{r.id:{w}s}  {r.status.value:15s}  {r.equation}")
+        if args.verbose:
+            print(f"{'':{w}s}  paper: {r.paper_value}")
+            print(f"{'':{w}s}  recomputed: {r.recomputed}")
+            print(f"{'':{w}s}  {r.explanation}")
+    counts: dict[str, int] = {}
+    for r in results:
+        counts[r.status.value] = counts.get(r.status.value, 0) + 1
+    print("\n" + ", ".join(f"{k}: {v}" for k, v in sorted(counts.items())))
+    if args.json:
+        write_json(args.json, {"claims": [r.as_dict() for r in results]})
+    if args.strict and any(r.status is not Status.REPRODUCED for r in results):
+        return 1
+    return 0
+
+
 # --------------------------------------------------------------------------- main
 _COMMANDS: dict[str, tuple[Callable[[Any], None], Callable[[argparse.Namespace], int]]] = {
     "modes": (_add_modes, _cmd_modes),
+    "bounds": (_add_bounds, _cmd_bounds),
+    "check-paper": (_add_check_paper, _cmd_check_paper),
 }
 
 
