@@ -221,3 +221,51 @@ def test_solver_certificate_verifies_in_process_without_cvxpy(tmp_path):
     )
     subprocess.run([sys.executable, "-c", code], check=True)
     assert DwellCertificate.from_dict(json.loads(path.read_text())).P == cert.P
+
+
+def test_paper_stable_modes_share_a_quadratic_lyapunov_function():
+    """Independent of the solver: a grid over P = [[a, b], [b, 1]] finds a common P,
+    checked exactly, so T_D1 is not needed for stability of the linear part."""
+    from fractions import Fraction
+
+    from mapof_hybrid.lmi_verify import is_positive_definite
+
+    blocks = [block_matrix(GAINS, m) for m in (1, 2)]  # A_3 = A_2 (Eq. 17)
+    found = None
+    for a in np.arange(1.0, 20.0, 0.5):
+        for b in np.arange(0.0, 3.0, 0.25):
+            P = np.array([[a, b], [b, 1.0]])
+            if all(np.linalg.eigvalsh(A.T @ P + P @ A)[-1] < -1e-3 for A in blocks):
+                found = P
+                break
+        if found is not None:
+            break
+    assert found is not None
+    Pq = to_fractions(found)
+    for A in blocks:
+        Aq = to_fractions(A)
+        L = tuple(tuple(-sum((Aq[k][i] * Pq[k][j] + Pq[i][k] * Aq[k][j] for k in range(2)),
+                             Fraction(0)) for j in range(2)) for i in range(2))
+        assert is_positive_definite(Pq) and is_positive_definite(L)
+    cert = min_dwell_time({m: block_matrix(GAINS, m) for m in (1, 2, 3)}, tol=1e-4)
+    assert cert.value <= 2e-4 and cert.witness is None
+
+
+@pytest.mark.slow
+def test_cli_certify_json_verifies_without_cvxpy(tmp_path):
+    from mapof_hybrid.cli import main
+
+    path = tmp_path / "certify.json"
+    assert main(["certify", "--gains", "paper", "--segments", "6", "--json", str(path)]) == 0
+    d = json.loads(path.read_text())
+    for key in ("T_D1", "T_D2"):
+        assert {"certified", "lower_bound", "method", "paper", "theorem_tight"} <= set(d[key])
+        assert d[key]["lower_bound"] <= d[key]["certified"]
+    assert d["T_D2"]["paper_printed"] == 6.25
+    code = (
+        "import json, sys; from mapof_hybrid.lmi_verify import DwellCertificate as D; "
+        f"d = json.load(open({str(path)!r})); "
+        "[D.from_dict(c).verify() for c in d['certificates'].values()]; "
+        "assert 'cvxpy' not in sys.modules"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)
