@@ -47,7 +47,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import CertificateError, ParameterError
-from .lmi_verify import DwellCertificate, to_fractions
+from .lmi_verify import DwellCertificate, to_fractions, verify_witness
 from .params import Gains
 from .switching_graph import (
     ClockAutomaton,
@@ -289,6 +289,24 @@ def certify(
 ) -> DwellCertificate:
     """Certify stability of ``x' = A_sigma x`` under fixed rules ``automaton``.
 
+    Parameters
+    ----------
+    As : sequence (modes 1..m) or mapping mode -> (n, n) array_like
+        Must contain every mode the automaton's locations name.
+    automaton : ClockAutomaton
+        The rules, e.g. :func:`~mapof_hybrid.switching_graph.mapof_automaton`.
+    method : {"pwl", "expm"}
+        ``"expm"`` only for automata whose locations all have a tail (stable modes).
+    segments : int
+        Pieces of the piecewise-linear ``P(tau)`` per location (``"pwl"``).
+    gamma : float
+        Normalisation ``I <= P <= gamma I``.
+
+    Returns
+    -------
+    DwellCertificate
+        Verified (``value`` is 0: the rules are given, nothing was optimised).
+
     Raises
     ------
     CertificateError
@@ -310,34 +328,43 @@ def _bisect(
     tol: float,
     *,
     smallest: bool,
-) -> tuple[DwellCertificate, float]:
-    """Bisection with verified end: ``check(hi)`` (smallest) or ``check(lo)`` holds."""
+) -> DwellCertificate | None:
+    """Bisection on a dwell parameter; every accepted point is a verified certificate.
+
+    ``smallest=True``: the least ``T`` in ``[lo, hi]`` that certifies (``check(hi)``
+    must hold, else None); ``smallest=False``: the largest (``check(lo)`` must hold).
+    The result is the certificate at the last accepted point, within ``tol`` of the
+    boundary between accepted and rejected points.
+    """
     good = check(hi if smallest else lo)
     if good is None:
-        return None, math.nan  # type: ignore[return-value]
+        return None
     while hi - lo > tol:
         mid = 0.5 * (lo + hi)
         c = check(mid)
         if c is not None:
             good = c
-            if smallest:
-                hi = mid
-            else:
-                lo = mid
-        elif smallest:
-            lo = mid
-        else:
+        if (c is not None) == smallest:
             hi = mid
-    return good, (lo if smallest else hi)
+        else:
+            lo = mid
+    return good
 
 
-def _witness_dict(w: Any) -> dict[str, Any] | None:
+def _witness_dict(
+    w: Any, A: Mapping[int, Array], make: Callable[[float], ClockAutomaton], theta: float
+) -> dict[str, Any] | None:
+    """The witness as a dict, with ``rigorous`` True when interval arithmetic proves
+    ``rho > 1`` (:func:`~mapof_hybrid.lmi_verify.verify_witness`, 2x2 modes)."""
     if w is None:
         return None
+    aut = make(theta)
+    modes = [aut.location(n).mode for n in w.locations]
     return {
         "locations": list(w.locations),
         "dwells": list(w.dwells),
         "spectral_radius": w.spectral_radius,
+        "rigorous": verify_witness(A, modes, w.dwells),
     }
 
 
@@ -399,7 +426,7 @@ def min_dwell_time(
         raise ParameterError(f"graph modes {g.modes} do not match the matrices' {sorted(A)}")
     run = _Certifier(A, method, segments, gamma)
     q = "minimum dwell time"
-    cert, _ = _bisect(lambda T: run(dwell_automaton(g, T), T, q), 0.0, T_max, tol, smallest=True)
+    cert = _bisect(lambda T: run(dwell_automaton(g, T), T, q), 0.0, T_max, tol, smallest=True)
     if cert is None:
         raise CertificateError(
             f"no {method} certificate for a dwell time up to T_max = {T_max:g} s "
@@ -415,16 +442,18 @@ def min_dwell_time(
                 trial: dict[int, float | Fraction] = {**Ts, m: T}
                 return run(dwell_automaton(g, trial), float(max(trial.values())), q)
 
-            c, _ = _bisect(check, 0.0, Ts[m], tol, smallest=True)
+            c = _bisect(check, 0.0, Ts[m], tol, smallest=True)
             if c is not None:
                 cert = c
                 Ts[m] = float(c.automaton.location(str(m)).horizon)
         cert = replace(cert, notes=cert.notes + f"; mode-dependent dwell {Ts}")
     elif lower_bound:
-        lb, wit = critical_dwell(
-            lambda T: dwell_automaton(g, T), A, kind="min", theta_ref=cert.value
-        )
-        cert = replace(cert, lower_bound=0.0 if lb is None else lb, witness=_witness_dict(wit))
+        def make_g(T: float) -> ClockAutomaton:
+            return dwell_automaton(g, T)
+
+        lb, wit = critical_dwell(make_g, A, kind="min", theta_ref=cert.value)
+        cert = replace(cert, lower_bound=0.0 if lb is None else lb,
+                       witness=_witness_dict(wit, A, make_g, cert.value))
         if lb is not None and lb > cert.value:
             raise CertificateError(
                 f"inconsistent bracket: destabilising signal with dwell {lb:.6g} s above the "
@@ -487,7 +516,7 @@ def max_unstable_dwell(
     def make(Tu: float) -> ClockAutomaton:
         return unstable_dwell_automaton(n_s, len(U), T_min=T_min, T_u=Tu)
 
-    cert, _ = _bisect(lambda T: run(make(T), T, q), tol, T_max, tol, smallest=False)
+    cert = _bisect(lambda T: run(make(T), T, q), tol, T_max, tol, smallest=False)
     if cert is None:
         raise CertificateError(
             f"no certificate even for an unstable dwell of {tol:g} s with T_min = {T_min:g} s",
@@ -496,7 +525,7 @@ def max_unstable_dwell(
         )
     if lower_bound:
         ub, wit = critical_dwell(make, allA, kind="max", theta_ref=cert.value)
-        cert = replace(cert, upper_bound=ub, witness=_witness_dict(wit))
+        cert = replace(cert, upper_bound=ub, witness=_witness_dict(wit, allA, make, cert.value))
         if ub is not None and ub < cert.value:
             raise CertificateError(
                 f"inconsistent bracket: destabilising signal with unstable dwell {ub:.6g} s "
@@ -556,7 +585,7 @@ def min_recovery_dwell(
     def make(T: float) -> ClockAutomaton:
         return mapof_automaton(T_D1=T_D1, T_D2=max(T, T_D1), T_t=T_t, rules=rules, graph=graph)
 
-    cert, _ = _bisect(lambda T: run(make(T), max(T, T_D1), q), T_D1, T_max, tol, smallest=True)
+    cert = _bisect(lambda T: run(make(T), max(T, T_D1), q), T_D1, T_max, tol, smallest=True)
     if cert is None:
         raise CertificateError(
             f"no certificate for T_D2 up to {T_max:g} s with T_D1 = {T_D1:g} s, "
@@ -566,5 +595,6 @@ def min_recovery_dwell(
         )
     if lower_bound:
         lb, wit = critical_dwell(make, A, kind="min", theta_ref=cert.value, max_len=3)
-        cert = replace(cert, lower_bound=0.0 if lb is None else lb, witness=_witness_dict(wit))
+        cert = replace(cert, lower_bound=0.0 if lb is None else lb,
+                       witness=_witness_dict(wit, A, make, cert.value))
     return cert

@@ -57,6 +57,7 @@ __all__ = [
     "expm_enclosure",
     "is_positive_definite",
     "to_fractions",
+    "verify_witness",
 ]
 
 FMat = tuple[tuple[Fraction, ...], ...]
@@ -513,5 +514,58 @@ def _gc_jump(E: list[list[Any]], P_dst: FMat, P_src: FMat) -> list[list[Any]]:
         M = [[sum((E[k][i] * PE[k][j] for k in range(n)), iv.mpf(0)) - _frac_iv(P_src[i][j])
               for j in range(n)] for i in range(n)]
         return M
+    finally:
+        iv.prec = old
+
+
+def verify_witness(
+    A: Mapping[int, Any], modes: Sequence[int], dwells: Sequence[float]
+) -> bool:
+    """Rigorous check that a periodic signal diverges (2x2 modes): ``rho(M) > 1``.
+
+    ``M = exp(A_K t_K) ... exp(A_1 t_1)`` is enclosed in interval arithmetic
+    (:func:`expm_enclosure`, interval products). For a 2x2 matrix with trace ``s``
+    and determinant ``d``, ``rho >= |s| / 2``, ``rho >= sqrt(|d|)``, and for real
+    eigenvalues (``s^2 - 4 d >= 0``) ``rho = (|s| + sqrt(s^2 - 4 d)) / 2``; the lower
+    ends of these enclosures are compared with 1.
+
+    Returns
+    -------
+    bool
+        True if the enclosure proves ``rho(M) > 1``; False if it cannot (which
+        does not prove ``rho <= 1``). Matrices that are not 2x2 give False.
+
+    Raises
+    ------
+    ParameterError
+        Mismatched ``modes`` and ``dwells``, unknown mode, or a negative dwell.
+    """
+    if len(modes) != len(dwells) or not modes:
+        raise ParameterError("modes and dwells must be non-empty and of equal length")
+    mats = {}
+    for m in modes:
+        if m not in A:
+            raise ParameterError(f"unknown mode {m} in the witness")
+        mats[m] = A[m] if isinstance(A[m], tuple) else to_fractions(A[m], f"A_{m}")
+    if any(len(M) != 2 for M in mats.values()):
+        return False
+    iv = _iv()
+    old = iv.prec
+    iv.prec = 120
+    try:
+        M = [[iv.mpf(1), iv.mpf(0)], [iv.mpf(0), iv.mpf(1)]]
+        for m, t in zip(modes, dwells, strict=True):
+            tq = Fraction(float(t))
+            if tq < 0:
+                raise ParameterError(f"dwell {t!r} must be >= 0 s")
+            E = expm_enclosure(mats[m], tq)
+            M = [[E[i][0] * M[0][j] + E[i][1] * M[1][j] for j in range(2)] for i in range(2)]
+        s = M[0][0] + M[1][1]
+        d = M[0][0] * M[1][1] - M[0][1] * M[1][0]
+        lows = [abs(s).a / 2, iv.sqrt(abs(d)).a]
+        disc = s * s - 4 * d
+        if disc.a >= 0:
+            lows.append(((abs(s) + iv.sqrt(disc)) / 2).a)
+        return any(_endpoints(x)[0] > 1 for x in lows)
     finally:
         iv.prec = old

@@ -65,6 +65,7 @@ def test_expm_bracket(pair):
     cert.verify()
     assert _gc_residuals(cert) < 0.0
     assert cert.witness is not None and _rho(cert, cert.witness) > 1.0
+    assert cert.witness["rigorous"]  # interval arithmetic proves rho > 1
     assert 0.0 < cert.lower_bound <= cert.value
     # both pairs have a tight bracket; a loose one would mean a broken search
     assert cert.value - cert.lower_bound < 0.1 * cert.value
@@ -102,7 +103,7 @@ def test_unstable_pair_bracket_and_convergence():
     c16 = max_unstable_dwell([A_S], [A_U], T_min=1.0, segments=16)
     c16.verify()
     assert 0.0 < c4.value < c16.value <= c16.upper_bound
-    assert _rho(c16, c16.witness) > 1.0
+    assert _rho(c16, c16.witness) > 1.0 and c16.witness["rigorous"]
     assert max(c16.witness["dwells"][k] for k, n in enumerate(c16.witness["locations"])
                if n.startswith("u")) == pytest.approx(c16.upper_bound)
 
@@ -122,7 +123,7 @@ def test_recovery_dwell_paper_gains():
     cert = min_recovery_dwell(GAINS, T_D1=1.6, T_t=0.5, segments=8)
     cert.verify()
     assert 1.6 <= cert.lower_bound <= cert.value
-    assert _rho(cert, cert.witness) > 1.0
+    assert _rho(cert, cert.witness) > 1.0 and cert.witness["rigorous"]
     # the witness respects the rules it refutes: mode 4 at most T_t
     for name, t in zip(cert.witness["locations"], cert.witness["dwells"], strict=True):
         if name == "4":

@@ -24,6 +24,7 @@ from mapof_hybrid.lmi_verify import (
     expm_enclosure,
     is_positive_definite,
     to_fractions,
+    verify_witness,
 )
 from mapof_hybrid.switching_graph import SwitchingGraph, dwell_automaton
 
@@ -160,3 +161,19 @@ def test_verify_in_fresh_process_without_cvxpy(tmp_path):
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "6"
+
+
+def test_verify_witness_closed_form():
+    """exp(A t) for A = diag(0.5, -1) has rho = exp(t / 2): > 1 for t > 0 only."""
+    A = {1: [[0.5, 0.0], [0.0, -1.0]], 2: [[-1.0, 0.0], [0.0, -1.0]]}
+    assert verify_witness(A, [1], [0.01])
+    assert not verify_witness(A, [1], [0.0])  # rho = 1 exactly: not > 1
+    # rho(exp(A_2 1) exp(A_1 1)) = exp(-1/2) < 1
+    assert not verify_witness(A, [1, 2], [1.0, 1.0])
+    # rotation-dominated: A = [[0.01, 1], [-1, 0.01]], rho = exp(0.01 t)
+    assert verify_witness({3: [[0.01, 1.0], [-1.0, 0.01]]}, [3], [2.0])
+    assert not verify_witness({4: np.eye(3).tolist()}, [4], [1.0])  # only 2x2 supported
+    with pytest.raises(ParameterError, match="unknown mode"):
+        verify_witness(A, [5], [1.0])
+    with pytest.raises(ParameterError, match="equal length"):
+        verify_witness(A, [1, 2], [1.0])
