@@ -270,3 +270,13 @@ def test_cli_certify_json_verifies_without_cvxpy(tmp_path):
         "assert 'cvxpy' not in sys.modules"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+@pytest.mark.slow
+def test_recovery_dwell_4x4_equals_2x2_blocks():
+    """Same bisection on the 4x4 modes of Eq. (17) and on their 2x2 blocks."""
+    kw = dict(T_D1=1.6, T_t=0.5, segments=4, lower_bound=False, tol=1e-2)
+    blocks = min_recovery_dwell(GAINS, **kw)
+    full = min_recovery_dwell(GAINS, full=True, **kw)
+    full.verify()
+    assert full.value == pytest.approx(blocks.value, abs=1e-2)
