@@ -587,9 +587,15 @@ def min_recovery_dwell(
 
     cert = _bisect(lambda T: run(make(T), max(T, T_D1), q), T_D1, T_max, tol, smallest=True)
     if cert is None:
+        why = ""
+        lb, wit = critical_dwell(make, A, kind="min", theta_ref=T_D1, max_len=2)
+        if lb == math.inf and wit is not None:
+            seq = ", ".join(f"{n} {t:.3g} s" for n, t in zip(wit.locations, wit.dwells,
+                                                              strict=True))
+            why = f"; the rules allow the divergent cycle {seq} whatever T_D2"
         raise CertificateError(
             f"no certificate for T_D2 up to {T_max:g} s with T_D1 = {T_D1:g} s, "
-            f"T_t = {T_t:g} s ({rules})",
+            f"T_t = {T_t:g} s ({rules}){why}",
             status=run.last_failure.status if run.last_failure else None,
             condition=run.last_failure.condition if run.last_failure else None,
         )

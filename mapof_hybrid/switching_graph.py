@@ -532,9 +532,10 @@ def critical_dwell(
             ok = rho > 1.0 + 1e-7
             if not np.any(ok):
                 break
-            k = int(np.argmax(np.where(ok, crit, -np.inf))) if kind == "min" else int(
-                np.argmin(np.where(ok, crit, np.inf))
-            )
+            # best critical value; among ties the most divergent signal
+            score = np.where(ok, crit if kind == "min" else -crit, -np.inf)
+            top = np.flatnonzero(score == score.max())
+            k = int(top[np.argmax(rho[top])])
             found = (float(crit[k]), mesh[k], float(rho[k]))
             step = np.array(
                 [(b - a) / (g - 1) if b > a else 0.0 for a, b in zip(L, H, strict=True)]
