@@ -131,7 +131,7 @@ def test_recovery_dwell_paper_gains():
 
 
 def test_eq11_rules_cannot_be_certified():
-    with pytest.raises(CertificateError, match="no certificate"):
+    with pytest.raises(CertificateError, match="divergent cycle .* whatever T_D2"):
         min_recovery_dwell(GAINS, T_D1=1.6, T_t=0.5, segments=2, rules="eq11", T_max=8.0,
                            tol=0.5, lower_bound=False)
 
