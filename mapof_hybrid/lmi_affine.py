@@ -10,7 +10,8 @@ for the linear part cannot give convergence to the origin; two honest statements
   With ``w = sqrt(V)``: at a switch ``w+ <= w- + ||delta||_{P_dst(0)}`` (the jump
   LMI and the triangle inequality); during a visit of length ``>= c`` ``w`` shrinks
   by at least ``gamma = exp(-r c / 2)``, ``r`` the certified decay rate of ``V``
-  (for ``"expm"`` certificates, ``gamma^2 = lambda_max(P_i^{-1} E' P_j E)``). The
+  (``r`` the largest with ``A'P + P A + dP/dtau <= -r P`` at every vertex; for
+  ``"expm"`` certificates also ``gamma^2 <= lambda_max(P_i^{-1} E' P_j E)``). The
   worst case over the rules is the fixed point of ``W_m = max_e gamma_e W_src + d_e``.
   The numbers are computed in floating point from a verified certificate.
 * :func:`target_basin` (convergence): an invariant sublevel set of mode 1's
@@ -149,18 +150,23 @@ def ultimate_bound(
                 f"equilibrium of mode {loc.mode} must be finite of shape ({n},), got {x.shape}"
             )
         xs[loc.mode] = x
+    from scipy.linalg import eigh
+
     rate: dict[str, float] = {}
     lam_min: dict[str, float] = {}
-    flows: dict[str, list[Array]] = {loc.name: [] for loc in aut.locations}
+    Ps = {loc.name: [_f(P) for P in cert.P[loc.name]] for loc in aut.locations}
+    # decay rate: the largest r with A'P + PA + dP/dtau <= -r P at every vertex; both
+    # sides are affine in tau on a segment, so it holds on the whole segment
+    rate = {loc.name: math.inf for loc in aut.locations}
     for label, kind, M in cert.conditions():
         if kind == "nd" and label.startswith("flow "):
-            flows[label.split()[1]].append(_f(M))
+            name = label.split()[1]
+            k = -1 if label.endswith("tau >= H") else int(label.rsplit("tau_", 1)[1])
+            r = float(eigh(-_f(M), Ps[name][k], eigvals_only=True)[0])
+            rate[name] = min(rate[name], r)
     for loc in aut.locations:
-        Ps = [_f(P) for P in cert.P[loc.name]]
-        beta = max(float(np.linalg.eigvalsh(P)[-1]) for P in Ps)
-        lam_min[loc.name] = min(float(np.linalg.eigvalsh(P)[0]) for P in Ps)
-        eps = min((float(-np.linalg.eigvalsh(M)[-1]) for M in flows[loc.name]), default=0.0)
-        rate[loc.name] = max(eps, 0.0) / beta
+        lam_min[loc.name] = min(float(np.linalg.eigvalsh(P)[0]) for P in Ps[loc.name])
+        rate[loc.name] = max(rate[loc.name], 0.0) if math.isfinite(rate[loc.name]) else 0.0
     gam: dict[str, float] = {}
     d: dict[str, float] = {}
     for e in aut.edges:
@@ -171,7 +177,7 @@ def ultimate_bound(
         d[f"{e.src}->{e.dst}"] = math.sqrt(max(float(delta @ Pd @ delta), 0.0))
         g = math.exp(-0.5 * rate[e.src] * float(e.after))
         if cert.method == "expm":
-            from scipy.linalg import eigh, expm
+            from scipy.linalg import expm
 
             E = expm(_f(cert.A[src.mode]) * float(src.horizon))
             g2 = float(eigh(E.T @ Pd @ E, _f(cert.P[e.src][0]), eigvals_only=True)[-1])
