@@ -251,53 +251,16 @@ def _add_certify(sub: Any) -> None:
 
 
 def _cmd_certify(args: argparse.Namespace) -> int:
-    from . import paper
-    from .dwell import dwell_report
-    from .lmi import min_dwell_time, min_recovery_dwell
-    from .modes import block_matrix
+    from .compare import compare_dwell_times
 
     gains = gains_from_args(args)
-    T_t = paper.T_T if args.T_t is None else args.T_t
-    T_D1_used = paper.DWELL.T_D1 if args.T_D1 is None else args.T_D1
-    K = args.segments
-    rep = dwell_report(gains, paper.GEOMETRY, paper.RHO, paper.MU_MIN, T_t=T_t).by_label
-    pap, tig = rep.get("paper"), rep.get("tight")
-    stable = {m: block_matrix(gains, m) for m in (1, 2, 3)}
-    c1 = min_dwell_time(stable, method="expm", tol=1e-4)
-    c1_pwl = min_dwell_time(stable, method="pwl", segments=K, tol=1e-4, lower_bound=False)
-    c2 = min_recovery_dwell(gains, T_D1=T_D1_used, T_t=T_t, segments=K, rules=args.rules)
-    eq = "T_D2_theorem" if args.rules == "theorem1" else "T_D2_corollary"
-    out = {
-        "gains": gains,
-        "T_t": T_t,
-        "rules": args.rules,
-        "segments": K,
-        "T_D1": {
-            "certified": c1.value,
-            "certified_pwl": c1_pwl.value,
-            "lower_bound": c1.lower_bound,
-            "method": "Geromel-Colaneri exp(A'T) P_j exp(AT) < P_i, modes 1-3, all switches",
-            "paper": None if pap is None else pap.T_D1,
-            "theorem_tight": None if tig is None else tig.T_D1,
-            "paper_printed": paper.DWELL.T_D1,
-            "formula": "Eq. (27)",
-        },
-        "T_D2": {
-            "certified": c2.value,
-            "lower_bound": c2.lower_bound,
-            "method": f"clock-dependent piecewise-linear P(tau), {K} segments, rules {args.rules}"
-            f", T_D1 = {T_D1_used:g} s, T_t = {T_t:g} s",
-            "paper": None if pap is None else getattr(pap, eq),
-            "theorem_tight": None if tig is None else getattr(tig, eq),
-            "paper_printed": paper.DWELL.T_D2,
-            "formula": "Eq. (28)" if args.rules == "theorem1" else "Eq. (37)",
-            "witness": c2.witness,
-        },
-        "certificates": {"T_D1": c1.to_dict(), "T_D1_pwl": c1_pwl.to_dict(),
-                         "T_D2": c2.to_dict()},
-        "note": "certificates are for the 2x2 blocks of Eq. (17); DwellCertificate.kron(2) "
-        "lifts them to the 4x4 modes (same inequalities, each eigenvalue twice)",
-    }
+    cmp = compare_dwell_times(
+        gains, T_t=args.T_t, T_D1=args.T_D1, segments=args.segments, rules=args.rules
+    )
+    out = cmp.as_dict()
+    T_t, K = cmp.T_t, cmp.segments
+    c1_pwl_value = cmp.T_D1["certified_pwl"]
+    witness = cmp.T_D2["witness"]
     print(
         f"gains: k_eta={gains.k_eta:g} k_zeta={gains.k_zeta:g} k_d={gains.k_d:g} "
         f"k_g={gains.k_g:g}; T_t={T_t:g} s; rules {args.rules}; {K} segments"
@@ -309,12 +272,12 @@ def _cmd_certify(args: argparse.Namespace) -> int:
         cells = [v["lower_bound"], v["certified"], v["paper"], v["theorem_tight"]]
         print(f"{key:6s}" + "".join(f"{'-' if c is None else format(c, '.4f'):>11s} "
                                      for c in cells) + f"{v['paper_printed']:>8.2f}")
-    print(f"\nT_D1: {out['T_D1']['method']}; PWL ({K} segments): {c1_pwl.value:.4f} s")
+    print(f"\nT_D1: {out['T_D1']['method']}; PWL ({K} segments): {c1_pwl_value:.4f} s")
     print(f"T_D2: {out['T_D2']['method']}")
     print("bracket: the true minimum lies in [lower, certified]; lower from a periodic "
           "switching signal with spectral radius > 1")
-    if c2.witness:
-        w = c2.witness
+    if witness:
+        w = witness
         seq = ", ".join(f"{n} {t:.3f} s" for n, t in zip(w["locations"], w["dwells"],
                                                           strict=True))
         print(f"T_D2 witness: {seq} (rho = {w['spectral_radius']:.6f})")

@@ -29,12 +29,15 @@ LEVEL = {
     "lmi_affine": 9,
     "simulate": 9,
     "scenarios": 10,
+    "compare": 10,
     "claims": 11,
-    "validate": 12,
-    "plotting": 13,
-    "report": 14,
-    "cli": 15,
-    "__main__": 16,
+    "scenario_claims": 12,
+    "validate": 13,
+    "validate_campaign": 13,
+    "plotting": 14,
+    "report": 15,
+    "cli": 16,
+    "__main__": 17,
 }
 
 
