@@ -30,14 +30,16 @@ LEVEL = {
     "simulate": 9,
     "scenarios": 10,
     "compare": 10,
+    "sweep": 11,
     "claims": 11,
     "scenario_claims": 12,
     "validate": 13,
     "validate_campaign": 13,
     "plotting": 14,
-    "report": 15,
-    "cli": 16,
-    "__main__": 17,
+    "report_scenarios": 15,
+    "report": 16,
+    "cli": 17,
+    "__main__": 18,
 }
 
 
