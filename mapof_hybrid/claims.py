@@ -22,6 +22,7 @@ Archila, Vande Wouwer, Schiffer; every claim cites its equation or section.
 
 from __future__ import annotations
 
+import functools
 import importlib
 import math
 from collections.abc import Callable, Iterable
@@ -252,7 +253,9 @@ def implied_constants(
     }
 
 
+@functools.lru_cache(maxsize=4)
 def _report(T_t: float | None) -> dict[str, Any]:
+    """The paper's-gains dwell report, cached: several claims read it (and it solves SDPs)."""
     from .dwell import dwell_report
 
     r = dwell_report(paper.GAINS, paper.GEOMETRY, paper.RHO, paper.MU_MIN, T_t=T_t)
