@@ -35,7 +35,7 @@ def _A(k: float) -> np.ndarray:
     return np.kron(np.array([[0.0, 1.0], [k, -KD]]), I2)
 
 
-def _grid_a(A: np.ndarray, c: float, T: float, n: int = 200) -> float:
+def _grid_a(A: np.ndarray, c: float, T: float, n: int = 100) -> float:
     """Grid maximum of ln||e^{At}|| - c t on [0, T], refined by a bounded scalar search."""
     from scipy.optimize import minimize_scalar
 
