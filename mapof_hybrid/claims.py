@@ -166,6 +166,14 @@ def check_claims(ids: Iterable[str] | None = None) -> list[ClaimResult]:
         except MapofError as exc:
             out.append(ClaimResult(cid, e.equation, None, None, Status.NOT_CHECKABLE,
                                    f"check failed: {exc}"))
+    if ids is None and not any(c.startswith("scenario") for c in _REGISTRY):
+        out.append(ClaimResult(
+            "scenario_claims", "Section V-A, V-B", paper.SCENARIO_1_NARRATIVE, None,
+            Status.NOT_CHECKABLE,
+            "The scenario narrative (avoidance at 0.33 s, zone 1 at 1.71 s, attraction at "
+            "1.93 s; Scenario 2's eight switches) needs the simulator; no module in "
+            f"PLUGIN_MODULES {PLUGIN_MODULES} has registered scenario claims yet.",
+        ))
     return out
 
 

@@ -227,3 +227,20 @@ def test_cli_bounds(tmp_path, capsys):
     assert data["by_label"]["tight"]["alpha_plus"] == pytest.approx(max(np.roots([1, KD, -KZ])))
     assert main(["bounds", "--k-eta", "2.0", "--rho", "0.2"]) == 0
     assert main(["bounds", "--mu", "5.0"]) == 2  # mu >= r_m: ParameterError -> exit 2
+
+
+def test_scenario_placeholder_until_a_plugin_registers():
+    ids = [r.id for r in check_claims()]
+    if not any(i.startswith("scenario") and i != "scenario_claims" for i in C._REGISTRY):
+        assert "scenario_claims" in ids
+
+    @register("scenario_test_claim", "Section V-A")
+    def _s() -> ClaimResult:
+        return ClaimResult("scenario_test_claim", "Section V-A", 0.33, 0.33,
+                           Status.REPRODUCED, "test")
+
+    try:
+        ids = [r.id for r in check_claims()]
+        assert "scenario_test_claim" in ids and "scenario_claims" not in ids
+    finally:
+        C._REGISTRY.pop("scenario_test_claim")
