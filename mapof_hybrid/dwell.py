@@ -58,6 +58,20 @@ def _pos(name: str, v: float) -> float:
     return x
 
 
+def _a(a: float) -> float:
+    x = _num("a", a, allow_inf=True)
+    if x == -math.inf:
+        raise ParameterError("a must be finite or +inf (no finite transient constant), got -inf")
+    return x
+
+
+def _tt(T_t: float) -> float:
+    x = _num("T_t", T_t, allow_inf=True)
+    if not x > 0:
+        raise ParameterError(f"T_t must be > 0 (Eq. 26 asks 0 < T_t), got {x!r}")
+    return x
+
+
 def _over(num: float, den: float) -> float:
     """``num / den`` with den <= 0 meaning no certified decay (inf)."""
     if den <= 0 or math.isinf(num):
@@ -90,7 +104,7 @@ def T_t_bound(a: float, alpha_plus: float, r_m: float, mu: float) -> float:
     it bounds the exit time from below, not from above; see
     :func:`mode4_passage` and ``proofs/p07_exit_time.py``.
     """
-    a_ = _num("a", a, allow_inf=True)
+    a_ = _a(a)
     ap = _pos("alpha_plus", alpha_plus)
     r = _pos("r_m", r_m)
     m = _pos("mu", mu)
@@ -103,7 +117,7 @@ def T_t_bound(a: float, alpha_plus: float, r_m: float, mu: float) -> float:
 
 def T_D1_bound(a: float, alpha_minus: float, rho: float) -> float:
     """Eq. (27): ``T_D1 >= (a + rho) / alpha^-``."""
-    a_ = _num("a", a, allow_inf=True)
+    a_ = _a(a)
     am = _num("alpha_minus", alpha_minus)
     r = _pos("rho", rho)
     return _over(a_ + r, am)
@@ -113,10 +127,10 @@ def T_D2_theorem(
     a: float, alpha_minus: float, alpha_plus: float, T_t: float, rho: float
 ) -> float:
     """Eq. (28), Theorem 1: ``T_D2 >= (2a + alpha^+ T_t + rho) / alpha^-``."""
-    a_ = _num("a", a, allow_inf=True)
+    a_ = _a(a)
     am = _num("alpha_minus", alpha_minus)
     ap = _num("alpha_plus", alpha_plus)
-    tt = _num("T_t", T_t, allow_inf=True)
+    tt = _tt(T_t)
     r = _pos("rho", rho)
     return _over(2 * a_ + ap * tt + r, am)
 
@@ -129,10 +143,10 @@ def T_D2_corollary(
     The corollary also asks ``0 < rho < a``; that side condition is reported by
     :func:`dwell_report`, not enforced here.
     """
-    a_ = _num("a", a, allow_inf=True)
+    a_ = _a(a)
     am = _num("alpha_minus", alpha_minus)
     ap = _num("alpha_plus", alpha_plus)
-    tt = _num("T_t", T_t, allow_inf=True)
+    tt = _tt(T_t)
     r = _pos("rho", rho)
     return _over(3 * a_ + ap * tt + r, am)
 
@@ -148,7 +162,7 @@ def T_in_bound(a: float, alpha_minus: float, d_in: float, dist_pin_g1: float) ->
     dist_pin_g1 : float
         ``||p_in - g_1*||``, m; Eq. (43) needs ``d_in < ||p_in - g_1*||``.
     """
-    a_ = _num("a", a, allow_inf=True)
+    a_ = _a(a)
     am = _num("alpha_minus", alpha_minus)
     d = _pos("d_in", d_in)
     L = _pos("dist_pin_g1", dist_pin_g1)
@@ -246,6 +260,12 @@ def dwell_values(
         tt = _pos("T_t", T_t)
     if alpha_minus <= 0:
         notes.append(f"alpha^- = {alpha_minus:.4g} <= 0: no decay certified, dwell = inf")
+    if tt > 0:
+        td2 = T_D2_theorem(a, alpha_minus, alpha_plus, tt, rho)
+        td2c = T_D2_corollary(a, alpha_minus, alpha_plus, tt, rho)
+    else:
+        td2 = td2c = math.inf
+        notes.append("no admissible T_t > 0: T_D2 (Eq. 28, 37) not certified, set to inf")
     if not rho < a:
         notes.append(f"Corollary 1 asks 0 < rho < a; here rho={rho:g}, a={a:.4g}")
     return DwellValues(
@@ -256,8 +276,8 @@ def dwell_values(
         alpha_plus=alpha_plus,
         T_t=tt,
         T_D1=T_D1_bound(a, alpha_minus, rho),
-        T_D2_theorem=T_D2_theorem(a, alpha_minus, alpha_plus, tt, rho),
-        T_D2_corollary=T_D2_corollary(a, alpha_minus, alpha_plus, tt, rho),
+        T_D2_theorem=td2,
+        T_D2_corollary=td2c,
         notes=tuple(notes),
     )
 

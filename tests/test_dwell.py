@@ -197,3 +197,18 @@ def test_passage_bad_input():
         mode4_passage(G, 3.0, 5.0, 2.0)
     with pytest.raises(ParameterError, match="speed"):
         mode4_passage(G, 3.0, 0.0)
+
+
+def test_no_nan_when_constants_are_infinite():
+    # k_d^2 = 4 k_eta: the paper's reading bounds mode 1 at its Jordan eigenvalue (a = inf)
+    g = Gains(k_eta=4.0, k_zeta=20.0, k_d=4.0, k_g=1.9)
+    rep = dwell_report(g, paper.GEOMETRY, 0.1, 0.05)
+    for v in rep.by_label.values():
+        for x in (v.a, v.T_t, v.T_D1, v.T_D2_theorem, v.T_D2_corollary):
+            assert not math.isnan(x), v
+    p = rep.by_label["paper"]
+    assert p.a == math.inf and p.T_D2_theorem == math.inf and p.notes
+    with pytest.raises(ParameterError, match="T_t"):
+        T_D2_theorem(0.5, 0.5, 2.0, -1.0, 0.1)
+    with pytest.raises(ParameterError, match="-inf"):
+        T_D1_bound(-math.inf, 0.5, 0.1)
