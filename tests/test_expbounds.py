@@ -248,3 +248,19 @@ def test_other_gains_complex_case():
     assert mc.alpha_minus == pytest.approx(0.5)
     B = block_matrix(g, Mode.ATTRACTION)
     assert abs(mc.bounds[Mode.ATTRACTION].a - float(_mp_sup(B, -0.5, 3.0))) < 1e-9
+
+
+def test_lyapunov_infeasible_below_abscissa_raises():
+    from mapof_hybrid.errors import CertificateError
+
+    with pytest.raises(CertificateError, match="not solved"):
+        lyapunov_bound(np.array([[0.0, 1.0], [-2.0, -3.0]]), -1.5)  # abscissa is -1
+
+
+def test_lyapunov_residual_reverified():
+    # the returned constant is (1/2) ln cond(P) of a P that satisfies the LMI: check that
+    # the bound it implies really holds on a grid (independent of the solver's claim)
+    B = np.array([[0.0, 1.0], [-3.77, -4.37]])
+    ly = lyapunov_bound(B, -0.8)
+    ts = np.linspace(0, 10, 401)
+    assert all(ln_norm_expm(B, t) <= ly.a - 0.8 * t + 1e-9 for t in ts)
