@@ -271,7 +271,7 @@ def _numeric(A: NDArray[np.float64], c: float) -> TransientBound:
         )
     # For t > T, eb.a + (alpha - c) t < 0 <= f(0): the sup lies in [0, T].
     T = max(eb.a / (c - alpha), 1e-12) * 1.05
-    ts = np.linspace(0.0, T, 2001)
+    ts = np.linspace(0.0, T, 801)
 
     def f(t: float) -> float:
         return float(math.log(np.linalg.norm(expm(A * t), 2)) - c * t)
