@@ -349,7 +349,7 @@ def _alpha_4() -> ClaimResult:
     )
 
 
-@register("shared_rate", "Eq. (20), (24), (31)-(34)")
+@register("shared_rate", "Eq. (20), (24), (31)-(35)")
 def _shared_rate() -> ClaimResult:
     from .expbounds import mode_constants
 
@@ -358,7 +358,7 @@ def _shared_rate() -> ClaimResult:
     a1_own = paper_c.bounds[Mode.ATTRACTION].a
     a1_shared = tight.bounds[Mode.ATTRACTION].a
     return ClaimResult(
-        "shared_rate", "Eq. (20), (24), (31)-(34)",
+        "shared_rate", "Eq. (20), (24), (31)-(35)",
         "a = max a_i with a_i at each mode's own rate alpha_i",
         {"a_1_at_alpha_1": _r(a1_own), "a_1_at_alpha_minus": _r(a1_shared),
          "a_paper_reading": _r(paper_c.a), "a_shared_rate": _r(tight.a)},
@@ -553,13 +553,13 @@ def _lemma1_obstacle() -> ClaimResult:
     )
 
 
-@register("theorem1_sum_eq35", "Eq. (35)")
-def _sum_eq35() -> ClaimResult:
+@register("theorem1_sum_eq33", "Eq. (33)")
+def _sum_eq33() -> ClaimResult:
     rho, k = paper.RHO, 12
     lhs = sum(math.exp(-(k - i) * rho / 2) for i in range(1, k))
     rhs = (math.exp(-(k - 1) * rho / 2) - 1) / (1 - math.exp(rho / 2))
     return ClaimResult(
-        "theorem1_sum_eq35", "Eq. (35)",
+        "theorem1_sum_eq33", "Eq. (33)",
         "sum_{i=1}^{k-1} e^{-(k-i) rho/2} = (e^{-(k-1) rho/2} - 1)/(1 - e^{rho/2})",
         {"lhs_k12": lhs, "rhs_k12": rhs},
         Status.REPRODUCED if math.isclose(lhs, rhs, rel_tol=1e-12) else Status.NOT_REPRODUCED,
