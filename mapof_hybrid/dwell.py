@@ -4,6 +4,11 @@ Every formula is a pure function of the constants ``a``, ``alpha^-``, ``alpha^+`
 (Eq. 24), typed from the paper; :func:`dwell_report` evaluates them for one set of
 gains under several readings of the constants (:mod:`mapof_hybrid.expbounds`).
 
+The second half checks T_t itself: the exact mode-4 passage through the security
+disk (:func:`mode4_passage`: exit time and minimum distance as functions of the
+entry speed and angle), the critical entry speed on the stable manifold
+(:func:`critical_speed`), and speed bounds from energy functions of modes 1-3.
+
 Times in seconds, distances in metres, rates in 1/s. ``math.inf`` is allowed for
 ``a`` (no finite transient constant) and propagates; ``alpha^- <= 0`` (no decay
 certified) gives ``math.inf``.
