@@ -296,7 +296,8 @@ def corollary1_rhs(k: int, rho: float, z0: float, delta: float, *,
 class BoundRow:
     """One switching instant of one bound (Eq. 36 or 41) under one label.
 
-    ``premises`` lists the premises that fail on stays ``0..k-1`` (empty: all hold).
+    ``premises`` lists the premises that fail on stays ``0..k-1`` (empty: all hold),
+    each tagged ``[initial dwell]``, ``[dwell]``, ``[T_t]``, ``[m(k,i)]`` or ``[grouping]``.
     ``bound_sum``: Eq. (41) with the sum of Eq. (40) summed directly instead of its
     printed closed form (equal for ``k >= 3``); for Eq. (36) the bound itself.
     """
@@ -340,24 +341,25 @@ def _premises(run: SwitchedRun, k: int, T_t: float, corollary: bool) -> list[str
     for j in range(k):
         if ms[j] is Mode.REPULSION:
             if s[j] > T_t * (1 + REL_TOL):
-                bad.append(f"stay {j} in mode 4 lasts {s[j]:.4g} s > T_t = {T_t:g} s")
+                bad.append(f"[T_t] stay {j} in mode 4 lasts {s[j]:.4g} s > T_t = {T_t:g} s")
             continue
         need = d.T_D2 if run.entered_from_4(j) else d.T_D1
         if corollary and j + 1 <= run.K and ms[j + 1] is Mode.REPULSION \
                 and not run.entered_from_4(j):
             need = 0.0
         if s[j] < need * (1 - REL_TOL):
-            bad.append(f"stay {j} (mode {int(ms[j])}) lasts {s[j]:.4g} s < {need:g} s")
+            tag = "[initial dwell]" if j == 0 else "[dwell]"
+            bad.append(f"{tag} stay {j} (mode {int(ms[j])}) lasts {s[j]:.4g} s < {need:g} s")
     if corollary:
         v, q, ok = _groups(ms, 0, k)
         if not ok:
-            bad.append(f"stays 0..{k - 1} do not split into singles and stable-4-stable "
-                       f"groups (k = v + 3q fails)")
+            bad.append(f"[grouping] stays 0..{k - 1} do not split into singles and "
+                       f"stable-4-stable groups (k = v + 3q fails)")
     else:
         for i in range(k):
             m = sum(1 for j in range(i, k) if ms[j] is Mode.REPULSION)
             if m > (k - i) / 2:
-                bad.append(f"m({k},{i}) = {m} > (k-i)/2")
+                bad.append(f"[m(k,i)] m({k},{i}) = {m} > (k-i)/2")
                 break
     return bad
 

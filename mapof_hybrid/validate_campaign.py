@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import CertificateError, ParameterError, SimulationError
+from .errors import CertificateError, MapofError, ParameterError, SimulationError
 from .params import DwellTimes, Gains, Geometry, Mode, Scenario, check_scenario
 from .validate import (
     REL_TOL,
@@ -211,9 +211,14 @@ def _bound_checks(rows: Sequence[BoundRow], rname: str) -> list[Check]:
                               f"{lab}: Eq. (31)/(34) with the actual stays, worst k = {w.k}: "
                               f"{w.chain_bound:.6g} vs {w.norm_z:.6g}"))
         bad = [r for r in sel if r.premises]
+        tags: dict[str, int] = {}
+        for r in bad:
+            for t in {p.split("]")[0] + "]" for p in r.premises}:
+                tags[t] = tags.get(t, 0) + 1
         out.append(Check(f"{res}_premises", rname, not bad, -float(len(bad)),
                          f"{lab}: premises fail at {len(bad)} of {len(sel)} instants"
-                         + (f"; first: k = {bad[0].k}: {bad[0].premises[0]}" if bad else "")))
+                         + (f" ({', '.join(f'{t} {n}' for t, n in sorted(tags.items()))}); "
+                            f"first: k = {bad[0].k}: {bad[0].premises[0]}" if bad else "")))
     return out
 
 
@@ -280,8 +285,8 @@ def validate_run(
 
 
 # --------------------------------------------------------------------------- campaigns
-class _Timeout(SimulationError):
-    pass
+class _Timeout(MapofError, RuntimeError):
+    """Wall-clock limit hit (not a SimulationError, which the simulator absorbs)."""
 
 
 @contextmanager
@@ -415,14 +420,17 @@ def _run_cases(
     for rname, sc, gains, extra in cases:
         consts, certs, cnotes = _context(gains, geometry, dwell, T_t, use_certificates, cache)
         notes += [f"{rname}: {n}" for n in cnotes]
+        tr: Any = None
         try:
             with _time_limit(time_limit):
                 tr = simulate(sc, gains, geometry, dwell, horizon=horizon)
-        except SimulationError as exc:
-            c = Check("simulation", rname, False, -math.inf, str(exc))
-            checks.append(c)
+            msg = tr.message
+        except (SimulationError, _Timeout) as exc:
+            msg = str(exc)
+        if tr is None or tr.termination.value == "error":
+            checks.append(Check("simulation", rname, False, -math.inf, msg))
             viol.append(scenario_record(sc, gains, dwell, geometry, run=rname,
-                                        failed=["simulation"], **extra))
+                                        failed=["simulation"], horizon=horizon, **extra))
             continue
         rep = validate_run(tr, constants=consts, certificates=certs, T_t=T_t, name=rname)
         rep = replace(rep, record=scenario_record(sc, gains, dwell, geometry, run=rname,

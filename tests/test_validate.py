@@ -1,7 +1,7 @@
 """Tests for validate / validate_campaign: bounds, premises, certificates, safety, campaigns.
 
 Expected values come from outside the code under test: the sums the proofs of
-Theorem 1 / Corollary 1 close in Eq. (35), (40) (summed term by term here), the
+Theorem 1 / Corollary 1 close in Eq. (33), (40) (summed term by term here), the
 simulator's own closed-form flows (Eq. 30 is exact algebra on them), the
 independent closed form of ``dwell.mode4_passage`` for the disk passages, and
 the mathematics of a verified certificate (V cannot increase under its rules).
@@ -60,7 +60,7 @@ def _eqs_scenario1():
 @pytest.mark.parametrize("rho", [0.1, 0.5, 1e-3])
 @pytest.mark.parametrize("k", [1, 2, 5, 17])
 def test_theorem1_rhs_is_the_sum_it_closes(k, rho):
-    # Eq. (35): sum_{i=1}^{k-1} e^{-(k-i) rho / 2}, then Eq. (36) adds e^{-k rho/2}|z0| + delta
+    # Eq. (33): sum_{i=1}^{k-1} e^{-(k-i) rho / 2}, then Eq. (36) adds e^{-k rho/2}|z0| + delta
     s = sum(math.exp(-(k - i) * rho / 2) for i in range(1, k))
     assert theorem1_rhs(k, rho, 2.0, 3.0) == pytest.approx(
         math.exp(-k * rho / 2) * 2.0 + (s + 1) * 3.0, rel=1e-10)
@@ -289,3 +289,16 @@ def test_printed_closed_form_of_eq40_is_negative_below_k3():
     for k in (3, 4, 8):
         assert corollary1_rhs(k, rho, 1.0, 1.0) == pytest.approx(
             corollary1_rhs(k, rho, 1.0, 1.0, closed_form=False), rel=1e-12)
+
+
+def test_a_simulation_that_overruns_its_time_limit_is_reported_and_saved():
+    from mapof_hybrid.validate_campaign import _run_cases
+
+    sc = paper.SCENARIO_2.with_start((-5.0, -2.0))
+    rep = _run_cases([("slow", sc, paper.GAINS, {})], geometry=paper.GEOMETRY,
+                     dwell=paper.DWELL, T_t=0.5, horizon=60.0, use_certificates=False,
+                     time_limit=1e-4)
+    (c,) = rep.checks
+    assert c.id == "simulation" and not c.holds and "wall-clock" in c.detail
+    assert rep.violations[0]["failed"] == ["simulation"]
+    assert rep.violations[0]["scenario"]["start"] == [-5.0, -2.0]
