@@ -56,7 +56,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import brentq
 
 from .errors import ParameterError, SimulationError
-from .modes import block_matrix, closed_loop_modes
+from .modes import AffineMode, block_matrix, closed_loop_modes
 from .params import Gains, Mode
 
 __all__ = [
@@ -64,6 +64,7 @@ __all__ = [
     "EventFunctions",
     "ModeFlow",
     "first_crossing",
+    "flow_from_affine",
     "mode_flow",
 ]
 
@@ -145,6 +146,22 @@ class ModeFlow:
             S = np.where(small, Ss, S)
         return np.asarray(C, dtype=float), np.asarray(S, dtype=float)
 
+    def cs_scalar(self, tau: float) -> tuple[float, float]:
+        """:meth:`cs` for one time, in plain floats (the root finder's inner loop)."""
+        D, d, t = self.D, self.d, tau
+        u = D * t * t
+        damp = math.exp(-d * t)
+        if abs(u) < _SERIES:
+            return damp * (1.0 + u / 2.0 + u * u / 24.0), damp * t * (1.0 + u / 6.0 + u * u / 120.0)
+        if D > 0:
+            b = math.sqrt(D)
+            if b * t >= 1.0:
+                e1, e2 = math.exp((b - d) * t), math.exp(-(b + d) * t)
+                return 0.5 * (e1 + e2), (e1 - e2) / (2.0 * b)
+            return damp * math.cosh(b * t), damp * math.sinh(b * t) / b
+        w = math.sqrt(-D)
+        return damp * math.cos(w * t), damp * math.sin(w * t) / w
+
     def growth(self, h: ArrayLike) -> tuple[Array, Array]:
         """Bounds on ``max_{0<=t<=h} e^{-d t}|C(t)|`` and ``e^{-d t}|S(t)|``.
 
@@ -194,6 +211,15 @@ def mode_flow(
     am = closed_loop_modes(
         gains, eta_, z, far if g_1 is None else g_1, far if g_2 is None else g_2
     )[m]
+    return flow_from_affine(gains, am, eta_, obstacle=obstacle)
+
+
+def flow_from_affine(
+    gains: Gains, am: AffineMode, eta: ArrayLike, *, obstacle: int = -1
+) -> ModeFlow:
+    """:class:`ModeFlow` of an :class:`~mapof_hybrid.modes.AffineMode` (Eq. 16-19)."""
+    m = am.mode
+    eta_ = np.asarray(eta, dtype=float)
     B = block_matrix(gains, m)
     return ModeFlow(
         s=-float(B[1, 0]),
@@ -364,53 +390,100 @@ def _classify(g: Array, dg: Array, M: Array, h: Array) -> tuple[Bools, Bools, Bo
     return flip, clean, unresolved
 
 
-def _eval(arc: Arc, funcs: EventFunctions, t: Array, idx: Array | None = None) -> tuple[
-    Array, Array, Array
-]:
-    """``g``, ``g'`` at times ``t`` and curvature bounds on the steps between them."""
-    dv = arc.derivatives(t, 3)
-    xi = dv[0] + arc.flow.q
-    f = funcs if idx is None else _subset(funcs, idx)
-    g, dg = f.values(xi, dv[1], dv[2])
-    h = np.diff(t)
-    E, V, A, J = arc.bounds(t[:-1], h)
-    M = f.curvature_bound(arc.flow.q, E, V, A, J)
-    return g, dg, M
+class _Scan:
+    """Event functions evaluated along one arc, with curvature bounds per step.
 
+    Circles and the target quadric use the vector state. A line ``n . xi - c`` is the
+    scalar solution ``(n . q - c) + e^{-d t}[C y_0 + S (d y_0 + y_0')]`` of the mode's
+    equation with ``y_0 = n . e_0``: it is evaluated from these projected scalars, so
+    a trajectory running *along* a line (``y ~ 0``) gives a smooth tiny ``g`` and a
+    tiny curvature bound instead of rounding noise on a coarse bound.
+    """
 
-def _subset(funcs: EventFunctions, idx: Array) -> EventFunctions:
-    return EventFunctions(
-        funcs.w_p[idx], funcs.c[idx], funcs.n[idx], funcs.w_v[idx], funcs.k[idx],
-        tuple(funcs.labels[i] for i in np.atleast_1d(idx)),
-    )
+    def __init__(self, arc: Arc, funcs: EventFunctions) -> None:
+        self.arc, self.f = arc, funcs
+        self.line = (funcs.w_p == 0.0) & (funcs.w_v == 0.0)
+        self.quad = ~self.line
+        nl = funcs.n[self.line]
+        self.PY = arc._Y @ nl.T  # (5, L): n . (e, v, a, j, snap) at t0
+        self.PZ = arc._Z @ nl.T
+        self.g_inf = nl @ arc.flow.q - funcs.k[self.line]
+        fq = funcs.w_p[self.quad]
+        self.fq = EventFunctions(fq, funcs.c[self.quad], funcs.n[self.quad],
+                                 funcs.w_v[self.quad], funcs.k[self.quad], ())
 
+    def eval(self, t: Array, cols: Array | None = None) -> tuple[Array, Array, Array]:
+        """``g``, ``g'`` at times ``t`` and bounds ``M >= |g''|`` on the steps between."""
+        arc, f = self.arc, self.f
+        tau = t - arc.t0
+        C, S = arc.flow.cs(tau)
+        K = len(f)
+        g = np.empty((len(t), K))
+        dg = np.empty((len(t), K))
+        M = np.empty((len(t) - 1, K))
+        h = np.diff(t)
+        gC, gS = arc.flow.growth(h)
+        d = arc.flow.d
+        if self.line.any():
+            P = C[None, :, None] * self.PY[:4, None, :] + S[None, :, None] * self.PZ[:4, None, :]
+            g[:, self.line] = self.g_inf + P[0]
+            dg[:, self.line] = P[1]
+            M[:, self.line] = (gC[:, None] * np.abs(P[2, :-1])
+                               + gS[:, None] * np.abs(d * P[2, :-1] + P[3, :-1])) * (1 + 1e-9)
+        if self.quad.any():
+            dv = C[None, :, None] * arc._Y[:, None, :] + S[None, :, None] * arc._Z[:, None, :]
+            xi = dv[0] + arc.flow.q
+            gq, dgq = self.fq.values(xi, dv[1], dv[2])
+            g[:, self.quad], dg[:, self.quad] = gq, dgq
+            n = np.hypot(dv[:, :-1, 0], dv[:, :-1, 1])  # (5, N-1)
+            z = d * dv[:4, :-1] + dv[1:5, :-1]
+            bnd = gC * n[:4] + gS * np.hypot(z[..., 0], z[..., 1])
+            M[:, self.quad] = self.fq.curvature_bound(arc.flow.q, bnd[0], bnd[1], bnd[2], bnd[3])
+        if cols is not None:
+            return g[:, cols], dg[:, cols], M[:, cols]
+        return g, dg, M
 
-def _scalar(arc: Arc, funcs: EventFunctions, k: int) -> Callable[[float], float]:
-    f = _subset(funcs, np.array([k]))
+    def scalar(self, k: int) -> Callable[[float], float]:
+        """``g_k`` as a scalar function of time in plain floats (for Brent)."""
+        arc, f = self.arc, self.f
+        cs, t0 = arc.flow.cs_scalar, arc.t0
+        if self.line[k]:
+            j = int(np.count_nonzero(self.line[:k]))
+            g_inf, y0, z0 = float(self.g_inf[j]), float(self.PY[0, j]), float(self.PZ[0, j])
 
-    def g(t: float) -> float:
-        dv = arc.derivatives(t, 2)
-        return float(f.values(dv[0] + arc.flow.q, dv[1])[0][0, 0])
+            def gl(t: float) -> float:
+                C, S = cs(t - t0)
+                return g_inf + C * y0 + S * z0
 
-    return g
+            return gl
+        (ex, ey), (vx, vy) = arc._Y[0].tolist(), arc._Y[1].tolist()
+        (zx, zy), (wx, wy) = arc._Z[0].tolist(), arc._Z[1].tolist()
+        qx, qy = (arc.flow.q - f.c[k]).tolist()
+        w_p, w_v, kk = float(f.w_p[k]), float(f.w_v[k]), float(f.k[k])
+
+        def gq(t: float) -> float:
+            C, S = cs(t - t0)
+            px, py = qx + C * ex + S * zx, qy + C * ey + S * zy
+            ux, uy = C * vx + S * wx, C * vy + S * wy
+            return w_p * (px * px + py * py) + w_v * (ux * ux + uy * uy) - kk
+
+        return gq
 
 
 def _first_root(
-    arc: Arc, funcs: EventFunctions, k: int, a: float, b: float, clean: bool,
-    h_min: float, xtol: float,
+    sc: _Scan, k: int, a: float, b: float, clean: bool, h_min: float, xtol: float,
 ) -> float | None:
     """First zero of ``g_k`` in ``(a, b]``, or None (see module docstring)."""
     if clean or b - a <= h_min:
-        ga, gb = _scalar(arc, funcs, k)(a), _scalar(arc, funcs, k)(b)
-        if (ga >= 0.0) == (gb >= 0.0):
+        gk = sc.scalar(k)
+        if (gk(a) >= 0.0) == (gk(b) >= 0.0):
             return None  # an unresolved graze shallower than M h_min^2 / 8
-        return float(brentq(_scalar(arc, funcs, k), a, b, xtol=xtol, rtol=1e-15))
+        return float(brentq(gk, a, b, xtol=xtol, rtol=1e-15))
     t = np.linspace(a, b, 9)
-    g, dg, M = _eval(arc, funcs, t, np.array([k]))
+    g, dg, M = sc.eval(t, np.array([k]))
     flip, cl, un = _classify(g, dg, M, np.diff(t))
     for i in np.flatnonzero(flip[:, 0] | un[:, 0]):
-        r = _first_root(arc, funcs, k, float(t[i]), float(t[i + 1]), bool(cl[i, 0]),
-                        h_min, xtol)
+        r = _first_root(sc, k, float(t[i]), float(t[i + 1]), bool(cl[i, 0]), h_min, xtol)
         if r is not None:
             return r
     return None
@@ -458,9 +531,10 @@ def first_crossing(
         return None
     n_steps = max(1, math.ceil((t_end - t_start) / h0 - 1e-9))
     grid = np.linspace(t_start, t_end, n_steps + 1)
+    sc = _Scan(arc, funcs)
     for lo in range(0, n_steps, chunk):
         t = grid[lo : min(lo + chunk, n_steps) + 1]
-        g, dg, M = _eval(arc, funcs, t)
+        g, dg, M = sc.eval(t)
         if not np.all(np.isfinite(g)):
             raise SimulationError(
                 f"non-finite state on the arc of mode {int(arc.flow.mode)} near t = {t[0]:.6g} s"
@@ -470,7 +544,7 @@ def first_crossing(
         for i in np.flatnonzero(cand.any(axis=1)):
             roots = []
             for k in np.flatnonzero(cand[i]):
-                r = _first_root(arc, funcs, int(k), float(t[i]), float(t[i + 1]),
+                r = _first_root(sc, int(k), float(t[i]), float(t[i + 1]),
                                 bool(clean[i, k]), h_min, xtol)
                 if r is not None:
                     roots.append((r, int(k)))

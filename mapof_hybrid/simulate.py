@@ -60,9 +60,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import ParameterError, SimulationError
-from .flow import Arc, EventFunctions, ModeFlow, first_crossing, mode_flow
+from .flow import Arc, EventFunctions, ModeFlow, first_crossing, flow_from_affine, mode_flow
 from .forces import control
 from .geometry import Reading, Zone, _reading, boundaries, virtual_goals, zones_multi
+from .modes import closed_loop_modes
 from .params import DwellTimes, Gains, Geometry, Mode, Scenario, check_scenario
 from .supervisor import Rules, _rules, earliest_switch_time, initial_state, step
 
@@ -352,8 +353,9 @@ def _problem(
             rows.append((0.0, zero, (nx, ny), 0.0, c, f"line obstacle {j}"))
         g1, g2 = virtual_goals(zeta, eta, geometry, reading)
         goals.append((g1, g2))
+        ams = closed_loop_modes(gains, eta, zeta, g1, g2)
         for m in (Mode.AVOID_1, Mode.AVOID_2, Mode.REPULSION):
-            flows[(int(m), j)] = mode_flow(gains, m, eta, zeta, g1, g2, obstacle=j)
+            flows[(int(m), j)] = flow_from_affine(gains, ams[m], eta, obstacle=j)
     for i in range(len(zetas)):
         for j in range(i + 1, len(zetas)):
             dz = zetas[j] - zetas[i]
