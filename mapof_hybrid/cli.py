@@ -312,6 +312,7 @@ def _add_validate(sub: Any) -> None:
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
+    from .validate import switch_records
     from .validate_campaign import campaign, scenario_reports
 
     certs = not args.no_certificates
@@ -357,7 +358,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     if args.json:
         runs = [] if args.which == "random" else [
             {"name": r.name, "modes": [int(m) for m in r.run.modes],
-             "times": r.run.times, "table": r.table(),
+             "times": r.run.times, "instants": switch_records(r.run), "table": r.table(),
              "eq30_residuals": r.eq30} for r in rep.reports]
         write_json(args.json, {"which": args.which, "seed": args.seed,
                                "checks": [c.as_dict() for c in rep.checks],

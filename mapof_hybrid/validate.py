@@ -65,6 +65,7 @@ __all__ = [
     "lyapunov_trace",
     "run_from_signal",
     "run_from_trajectory",
+    "switch_records",
     "theorem1_rhs",
 ]
 
@@ -237,6 +238,27 @@ def _shifted(run: SwitchedRun) -> tuple[Array, Array]:
     delta = np.zeros_like(z)
     delta[1:] = run.x_eq[:-1] - run.x_eq[1:]
     return z, delta
+
+
+def switch_records(run: SwitchedRun) -> list[dict[str, Any]]:
+    """Per switching instant k = 1..K: ``z(t_k^-)``, ``z(t_k)``, ``delta_k`` (Eq. 29)
+    and the counts of the proofs: ``m(k,0)`` (stays in mode 4 among stays 0..k-1,
+    Theorem 1), ``v(k,0)``, ``q(k,0)`` (singles and stable-4-stable groups,
+    Corollary 1) and whether ``k = v(k,0) + 3 q(k,0)``."""
+    z, delta = _shifted(run)
+    out = []
+    for k in range(1, run.K + 1):
+        v, q, ok = _groups(run.modes, 0, k)
+        out.append({
+            "k": k, "t": float(run.times[k]), "from": int(run.modes[k - 1]),
+            "to": int(run.modes[k]), "z_minus": (z[k] - delta[k]).tolist(),
+            "z": z[k].tolist(), "delta": delta[k].tolist(),
+            "norm_z": float(np.linalg.norm(z[k])),
+            "norm_delta": float(np.linalg.norm(delta[k])),
+            "m_k0": sum(1 for j in range(k) if run.modes[j] is Mode.REPULSION),
+            "v_k0": v, "q_k0": q, "k_equals_v_plus_3q": ok and v + 3 * q == k,
+        })
+    return out
 
 
 def _transitions(run: SwitchedRun) -> list[Array]:

@@ -302,3 +302,19 @@ def test_a_simulation_that_overruns_its_time_limit_is_reported_and_saved():
     assert c.id == "simulation" and not c.holds and "wall-clock" in c.detail
     assert rep.violations[0]["failed"] == ["simulation"]
     assert rep.violations[0]["scenario"]["start"] == [-5.0, -2.0]
+
+
+def test_switch_records_jump_by_the_difference_of_equilibria():
+    modes, x0 = _eqs_scenario1()
+    seq = [1, 3, 4, 3, 1]
+    run = run_from_signal(paper.GAINS, seq, [2.0, 1.0, 0.3, 7.0, 1.0], x0,
+                          [modes[Mode(m)].x_eq for m in seq], dwell=paper.DWELL)
+    from mapof_hybrid.validate import switch_records
+
+    rec = switch_records(run)
+    # Eq. (29): z(t_k) = z(t_k^-) + x_{0,sigma(t_k^-)} - x_{0,sigma(t_k)}; mode 3's
+    # equilibrium is g_2* in the position block (x_1 = eta - xi), zero velocity
+    g2 = virtual_goals(paper.SCENARIO_1.zetas[0], paper.SCENARIO_1.eta, paper.GEOMETRY)[1]
+    assert np.allclose(rec[0]["delta"], -np.r_[paper.SCENARIO_1.eta - g2, 0, 0])
+    assert [r["m_k0"] for r in rec] == [0, 0, 1, 1]
+    assert [(r["v_k0"], r["q_k0"], r["k_equals_v_plus_3q"]) for r in rec][3] == (1, 1, True)
