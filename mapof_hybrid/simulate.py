@@ -160,6 +160,9 @@ class HybridTrajectory:
     t_end : float
     crossings : int
         Boundary crossings located (including those that changed nothing).
+    zone_changes : tuple of (t, Zone, obstacle)
+        Every change of ``sigma_s`` (Eq. 10) or of the active obstacle, whether or
+        not the supervisor switched; the first entry is the initial zone at ``t = 0``.
     """
 
     scenario: Scenario
@@ -175,6 +178,7 @@ class HybridTrajectory:
     message: str
     t_end: float
     crossings: int
+    zone_changes: tuple[tuple[float, Zone, int], ...] = ()
 
     @property
     def switches(self) -> int:
@@ -509,6 +513,12 @@ class _Book:
     zeno_window: float
     max_switches: int
     events: list[SwitchEvent] = field(default_factory=list)
+    zones: list[tuple[float, Zone, int]] = field(default_factory=list)
+
+    def zone(self, t: float, zone: Zone, act: int) -> None:
+        """Record ``sigma_s`` at ``t`` if it (or the active obstacle) changed."""
+        if not self.zones or self.zones[-1][1:] != (zone, act):
+            self.zones.append((t, zone, act))
 
     def record(self, t: float, old: Mode, new: Mode, zone: Zone, act: int) -> str | None:
         """Record a switch; return a termination reason if the run must stop."""
@@ -538,6 +548,7 @@ def _run(
     sc = prob.scenario
     xi, v = sc.xi0, sc.v0
     zone, act = prob.zone(xi)
+    book.zone(0.0, zone, act)
     sup = initial_state(zone, dwell_from_start=dwell_from_start)
     drv.start(sup.mode, act, 0.0, xi, v)
     g0, _ = prob.funcs.values(xi[None], v[None])
@@ -573,6 +584,7 @@ def _run(
                 return (Termination.ERROR, f"more than {max_crossings} boundary crossings",
                         t, crossings)
             zone, act = prob.zone(drv.state_at(t + peek)[0])
+            book.zone(t, zone, act)
             new = step(sup, zone, t, dwell, rules)
             if new is sup:
                 scan_from = t + peek
@@ -590,6 +602,7 @@ def _run(
                 return (Termination(reason), f"{reason}: {len(book.events)} switches, last "
                         f"at t = {t:.9g} s", t, crossings)
             zone, act = prob.zone(drv.state_at(t + peek)[0])
+            book.zone(t, zone, act)
             new = step(sup, zone, t, dwell, rules)
         scan_from = t + peek
 
@@ -697,5 +710,5 @@ def simulate(
         scenario=scenario, gains=gains, geometry=geometry, dwell=dwell, reading=rd, rules=rl,
         method=method, segments=tuple(s for s in drv.done if s.t1 >= s.t0),
         events=tuple(book.events), termination=term, message=msg, t_end=t_end,
-        crossings=crossings,
+        crossings=crossings, zone_changes=tuple(book.zones),
     )
