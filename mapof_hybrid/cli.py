@@ -378,6 +378,62 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     return 0
 
 
+# --------------------------------------------------------------------------- simulate
+def _add_simulate(sub: Any) -> None:
+    p = sub.add_parser(
+        "simulate", help="exact hybrid simulation of the paper's scenarios (Section V)"
+    )
+    p.add_argument("scenario", choices=["scenario1", "scenario2"])
+    p.add_argument("--reading", choices=["literal", "corrected"], default="corrected")
+    p.add_argument("--rules", choices=["theorem", "corollary"], default="corollary")
+    p.add_argument("--method", choices=["exact", "solve_ivp"], default="exact")
+    p.add_argument("--horizon", type=float, default=60.0, metavar="SECONDS")
+    add_gain_arguments(p)
+    p.add_argument("--json", metavar="FILE", help="write events and facts as JSON")
+    p.add_argument("--plot", metavar="FILE.png", help="trajectory and mode figure (Fig. 4-7)")
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from . import paper
+    from .scenarios import run_scenario1, run_scenario2
+
+    gains = gains_from_args(args)
+    kw = {"reading": args.reading, "rules": args.rules, "method": args.method,
+          "horizon": args.horizon}
+    runs = ((run_scenario1(gains, **kw),) if args.scenario == "scenario1"
+            else run_scenario2(gains, **kw))
+    print(f"{args.scenario}: reading={args.reading} rules={args.rules} method={args.method} "
+          f"T_D1={paper.DWELL.T_D1:g} s T_D2={paper.DWELL.T_D2:g} s")
+    for tr in runs:
+        seq = " ".join(f"{int(e.from_mode)}->{int(e.to_mode)}@{e.t:.4f}" for e in tr.events)
+        dmin = ", ".join(f"{d:.3f}" for d, _ in tr.min_distance)
+        ttt = "-" if tr.time_to_target is None else f"{tr.time_to_target:.3f} s"
+        print(f"  start {tr.scenario.start}: {tr.termination.value}, time to target {ttt}, "
+              f"{tr.switches} switches [{seq}], min distance [{dmin}] m")
+    if args.json:
+        recs = [tr.summary() for tr in runs]
+        write_json(args.json, recs[0] if args.scenario == "scenario1" else {"runs": recs})
+        print(f"JSON written to {args.json}")
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from .plotting import plot_modes, plot_trajectories
+
+        pick = max(range(len(runs)), key=lambda i: runs[i].switches)
+        fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 8), height_ratios=[2.2, 1])
+        plot_trajectories(runs, a1, highlight=pick if len(runs) > 1 else None)
+        plot_modes(runs[pick], a2)
+        fig.tight_layout()
+        Path(args.plot).parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(args.plot, dpi=120)
+        plt.close(fig)
+        print(f"figure written to {args.plot}")
+    return 0
+
+
 # --------------------------------------------------------------------------- main
 _COMMANDS: dict[str, tuple[Callable[[Any], None], Callable[[argparse.Namespace], int]]] = {
     "modes": (_add_modes, _cmd_modes),
@@ -385,6 +441,7 @@ _COMMANDS: dict[str, tuple[Callable[[Any], None], Callable[[argparse.Namespace],
     "check-paper": (_add_check_paper, _cmd_check_paper),
     "certify": (_add_certify, _cmd_certify),
     "validate": (_add_validate, _cmd_validate),
+    "simulate": (_add_simulate, _cmd_simulate),
 }
 
 
