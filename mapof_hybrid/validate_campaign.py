@@ -142,11 +142,12 @@ def _passage_checks(tr: Any, run: SwitchedRun, rname: str) -> list[Check]:
         e_min = abs(pred.min_distance - d_min)
         out.append(_check("mode4_exit_prediction", rname, PASSAGE_TOL - e_exit,
                           f"{where}: speed {speed:.6g} m/s, angle {angle:.6g} rad; predicted "
-                          f"exit {pred.exit_time:.9g} s, simulated {t1 - t0:.9g} s "
-                          f"(tolerance {PASSAGE_TOL:g} s)"))
+                          f"exit {pred.exit_time:.9g} s, simulated {t1 - t0:.9g} s, error "
+                          f"{e_exit:.2g} s (tolerance {PASSAGE_TOL:g} s)"))
         out.append(_check("mode4_min_distance_prediction", rname, PASSAGE_TOL - e_min,
                           f"{where}: predicted min distance {pred.min_distance:.9g} m, "
-                          f"simulated {d_min:.9g} m (tolerance {PASSAGE_TOL:g} m)"))
+                          f"simulated {d_min:.9g} m, error {e_min:.2g} m (tolerance "
+                          f"{PASSAGE_TOL:g} m)"))
     return out
 
 

@@ -163,7 +163,6 @@ def _cert(As, T, method, segments=16):
                    method=method, segments=segments)
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("pair", sorted(PAIRS))
 @pytest.mark.parametrize("method", ["expm", "pwl"])
 def test_certificates_hold_under_random_admissible_signals(pair, method):
@@ -184,7 +183,6 @@ def test_certificates_hold_under_random_admissible_signals(pair, method):
         assert tr.jump_margin >= -1e-9
 
 
-@pytest.mark.slow
 def test_certificate_violations_are_detected():
     As, T = PAIRS["pair2"]
     cert = _cert(As, T, "pwl")
@@ -264,7 +262,6 @@ def test_a_saved_record_reproduces_its_run(tight_constants):
 
 
 # ----------------------------------------------------------------- CLI
-@pytest.mark.slow
 def test_cli_validate_scenario1_writes_json_and_plot(tmp_path):
     from mapof_hybrid.cli import main
 
