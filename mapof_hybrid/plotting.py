@@ -217,3 +217,95 @@ def plot_validation(report: Any, *, labels: tuple[str, ...] = ("rho=0.1", "tight
         ax2.legend(fontsize=7)
     fig.tight_layout()
     return fig
+
+
+# ---- analysis figures (report.py, notebooks)
+__all__ += ["plot_expm_bounds", "plot_sweep"]
+
+
+def plot_expm_bounds(
+    gains: Any,
+    labels: tuple[str, ...] = ("paper", "tight"),
+    *,
+    t_max: float = 8.0,
+    axes: Any = None,
+) -> Figure:
+    """``||e^{A_p t}||_2`` against the bounds ``e^{a_p + c_p t}`` of Eq. (20), (22).
+
+    One panel per distinct block (mode 1, modes 2 = 3, mode 4), log scale; for each
+    label of :func:`mapof_hybrid.expbounds.mode_constants` the per-mode bound (dashed)
+    and the shared bound the proofs use, ``e^{a - alpha^- t}`` for the stable modes and
+    ``e^{a + alpha^+ t}`` for mode 4 (dotted).
+    """
+    import matplotlib.pyplot as plt
+    from scipy.linalg import expm
+
+    from .expbounds import mode_constants
+    from .modes import block_matrix
+    from .params import Mode
+
+    if axes is None:
+        fig, axes = plt.subplots(1, 3, figsize=(11.0, 3.6))
+    else:
+        fig = axes[0].figure
+    t = np.linspace(0.0, t_max, 400)
+    consts = {lab: mode_constants(gains, lab) for lab in labels}
+    colours = ["tab:red", "tab:blue", "tab:green", "tab:purple", "tab:brown"]
+    for ax, (m, name) in zip(axes, ((1, "mode 1"), (2, "modes 2, 3"), (4, "mode 4")),
+                             strict=True):
+        B = block_matrix(gains, m)
+        norms = [np.linalg.norm(expm(B * s), 2) for s in t]
+        ax.semilogy(t, norms, "k", lw=2, label="$\\|e^{A t}\\|_2$")
+        for col, lab in zip(colours, labels, strict=False):
+            mc = consts[lab]
+            b = mc.bounds[Mode(m)]
+            if np.isfinite(b.a):
+                ax.semilogy(t, np.exp(b.a + b.c * t), "--", color=col,
+                            label=f"{lab}: $e^{{{b.a:.2f} {b.c:+.2f} t}}$")
+            shared_c = mc.alpha_plus if m == 4 else -mc.alpha_minus
+            if np.isfinite(mc.a) and np.isfinite(shared_c):
+                ax.semilogy(t, np.exp(mc.a + shared_c * t), ":", color=col,
+                            label=f"{lab} shared: $e^{{{mc.a:.2f} {shared_c:+.2f} t}}$")
+        ax.set_title(name)
+        ax.set_xlabel("t (s)")
+        ax.legend(fontsize=6, loc="best")
+    axes[0].set_ylabel("norm")
+    fig.suptitle("transient bounds, Eq. (20)-(24)", fontsize=9)
+    fig.set_label("||exp(A_p t)|| and its bounds e^{a + c t} (Eq. 20-24)")
+    fig.tight_layout()
+    return fig
+
+
+def plot_sweep(sweep: Any, *, axes: Any = None) -> Figure:
+    """Heat maps of a :class:`mapof_hybrid.sweep.GainSweep`: certified ``T_D2``,
+    Eq. (37) with tight constants, and the simulated minimum clearance."""
+    import matplotlib.pyplot as plt
+
+    panels = [("T_D2_tight", "T_D2, Eq. (37), tight constants (s)"),
+              ("min_clearance", "minimum clearance to the obstacle (m)")]
+    if sweep.T_D2_certified is not None:
+        panels.insert(0, ("T_D2_certified", f"T_D2 certified, LMI ({sweep.segments} seg.) (s)"))
+    if axes is None:
+        fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.6))
+    else:
+        fig = axes[0].figure
+    axes = np.atleast_1d(axes)
+    for ax, (attr, title) in zip(axes, panels, strict=True):
+        Z = np.asarray(getattr(sweep, attr), dtype=float)
+        # infinite entries (no certificate, no finite formula value) are left blank
+        # and labelled "none"
+        im = ax.imshow(np.where(np.isfinite(Z), Z, np.nan), origin="lower", aspect="auto",
+                       cmap="viridis")
+        for i in range(Z.shape[0]):
+            for j in range(Z.shape[1]):
+                txt = f"{Z[i, j]:.2f}" if np.isfinite(Z[i, j]) else "none"
+                ax.text(j, i, txt, ha="center", va="center", fontsize=7, color="w")
+        fig.colorbar(im, ax=ax)
+        ax.set_xticks(range(len(sweep.k_d)), [f"{v:g}" for v in sweep.k_d])
+        ax.set_yticks(range(len(sweep.k_g)), [f"{v:g}" for v in sweep.k_g])
+        ax.set_xlabel("$k_d$ (1/s)")
+        ax.set_ylabel("$k_g$ (1/s$^2$)")
+        ax.set_title(title, fontsize=8)
+    fig.set_label("gain trade-offs over k_g x k_d")
+    fig.tight_layout()
+    return fig
