@@ -434,6 +434,130 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+# --------------------------------------------------------------------------- reproduce
+def _progress(step: str) -> None:
+    print(f"[mapof-hybrid] {step}", file=sys.stderr, flush=True)
+
+
+def _write_report(report: Any, out: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out.mkdir(parents=True, exist_ok=True)
+    for name, fig in report.figures.items():
+        fig.savefig(out / f"{name}.png", dpi=110, bbox_inches="tight")
+        plt.close(fig)
+    (out / "report.md").write_text(report.markdown)
+    write_json(out / "report.json", report.data)
+
+
+def _add_reproduce(sub: Any) -> None:
+    p = sub.add_parser(
+        "reproduce",
+        help="the main job: claims, bounds, dwell times, LMI certificates and both scenarios "
+        "of the paper, as report.md, report.json and PNG figures",
+    )
+    p.add_argument("--out", default="mapof-report", metavar="DIR",
+                   help="output directory (default mapof-report/)")
+    p.add_argument("--quick", action="store_true",
+                   help="coarser LMI certificates (4 segments) for CI; same sections")
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    import time
+
+    from .report import build_report
+
+    t0 = time.perf_counter()
+    report = build_report(quick=args.quick, progress=_progress)
+    out = Path(args.out)
+    _progress(f"writing {out}/report.md, report.json and {len(report.figures)} figures")
+    _write_report(report, out)
+    counts: dict[str, int] = {}
+    for c in report.data.get("claims", []):
+        counts[c["status"]] = counts.get(c["status"], 0) + 1
+    print(f"report: {out / 'report.md'}")
+    print("claims: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
+    cert = report.data.get("certificates", {})
+    for key in ("T_D1", "T_D2"):
+        if key in cert:
+            v = cert[key]
+            print(f"{key}: printed {v['paper_printed']:g} s; formula with the paper's constants "
+                  f"{v['paper']:.4f} s; certified bracket [{v['lower_bound'] or 0:.4f}, "
+                  f"{v['certified']:.4f}] s")
+    print(f"done in {time.perf_counter() - t0:.1f} s")
+    return 0
+
+
+def _read_scenario(path: str) -> Any:
+    from .errors import ParameterError
+    from .params import Scenario
+
+    try:
+        raw = json.loads(Path(path).read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise ParameterError(f"cannot read scenario file {path!r}: {exc}") from None
+    if not isinstance(raw, dict) or not {"start", "target"} <= set(raw):
+        raise ParameterError(
+            f"scenario file {path!r} must be a JSON object with 'start', 'target' and "
+            "optionally 'obstacles', 'start_velocity', 'name'"
+        )
+    return Scenario(
+        start=raw["start"], target=raw["target"], obstacles=raw.get("obstacles", []),
+        start_velocity=raw.get("start_velocity", (0.0, 0.0)), name=raw.get("name", "user"),
+    )
+
+
+def _add_analyze(sub: Any) -> None:
+    p = sub.add_parser(
+        "analyze",
+        help="the full report (bounds, dwell times, certificates, a simulation) for your "
+        "own gains and geometry",
+    )
+    for name in ("k-eta", "k-zeta", "k-d", "k-g"):
+        p.add_argument(f"--{name}", type=float, required=True, metavar="VALUE")
+    p.add_argument("--r-m", type=float, default=None, help="security radius, m (default 3)")
+    p.add_argument("--r-d", type=float, default=None, help="detection radius, m (default 8)")
+    p.add_argument("--goal-offset", type=float, default=None,
+                   help="distance of the virtual goals from the obstacle, m (default 4.5)")
+    p.add_argument("--T-D1", dest="T_D1", type=float, default=None,
+                   help="T_D1 for the simulation and the T_D2 certificate (default 1.60 s)")
+    p.add_argument("--T-D2", dest="T_D2", type=float, default=None,
+                   help="T_D2 for the simulation (default 6.25 s)")
+    p.add_argument("--scenario", metavar="FILE.json", default=None,
+                   help="scenario to simulate: {\"start\", \"target\", \"obstacles\"} "
+                   "(default the paper's Scenario 1)")
+    p.add_argument("--out", default="mapof-analysis", metavar="DIR")
+    p.add_argument("--quick", action="store_true", help="coarser LMI certificates")
+
+
+def _cmd_analyze(args: argparse.Namespace) -> int:
+    from . import paper
+    from .params import DwellTimes, Gains, Geometry
+    from .report import build_report
+
+    gains = Gains(k_eta=args.k_eta, k_zeta=args.k_zeta, k_d=args.k_d, k_g=args.k_g)
+    g0 = paper.GEOMETRY
+    geometry = Geometry(
+        r_m=g0.r_m if args.r_m is None else args.r_m,
+        r_d=g0.r_d if args.r_d is None else args.r_d,
+        goal_offset=g0.goal_offset if args.goal_offset is None else args.goal_offset,
+    )
+    dwell = DwellTimes(
+        T_D1=paper.DWELL.T_D1 if args.T_D1 is None else args.T_D1,
+        T_D2=paper.DWELL.T_D2 if args.T_D2 is None else args.T_D2,
+    )
+    scenario = None if args.scenario is None else _read_scenario(args.scenario)
+    report = build_report(gains, geometry, paper_comparison=False, scenario=scenario,
+                          dwell=dwell, quick=args.quick, progress=_progress)
+    out = Path(args.out)
+    _write_report(report, out)
+    print(f"report: {out / 'report.md'}")
+    return 0
+
+
 # --------------------------------------------------------------------------- main
 _COMMANDS: dict[str, tuple[Callable[[Any], None], Callable[[argparse.Namespace], int]]] = {
     "modes": (_add_modes, _cmd_modes),
@@ -442,6 +566,8 @@ _COMMANDS: dict[str, tuple[Callable[[Any], None], Callable[[argparse.Namespace],
     "certify": (_add_certify, _cmd_certify),
     "validate": (_add_validate, _cmd_validate),
     "simulate": (_add_simulate, _cmd_simulate),
+    "reproduce": (_add_reproduce, _cmd_reproduce),
+    "analyze": (_add_analyze, _cmd_analyze),
 }
 
 

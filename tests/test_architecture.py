@@ -13,6 +13,7 @@ PKG = Path(__file__).resolve().parents[1] / "mapof_hybrid"
 #: {expbounds, dwell, lmi, simulate} -> claims -> {plotting, cli}; symbolic needs only params.
 LEVEL = {
     "errors": 0,
+    "markdown": 0,
     "params": 1,
     "paper": 2,
     "symbolic": 2,
@@ -34,12 +35,12 @@ LEVEL = {
     "claims": 11,
     "scenario_claims": 12,
     "validate": 13,
-    "validate_campaign": 13,
-    "plotting": 14,
-    "report_scenarios": 15,
-    "report": 16,
-    "cli": 17,
-    "__main__": 18,
+    "validate_campaign": 14,
+    "plotting": 15,
+    "report_scenarios": 16,
+    "report": 17,
+    "cli": 18,
+    "__main__": 19,
 }
 
 
