@@ -290,6 +290,11 @@ def theorem1_rhs(k: int, rho: float, z0: float, delta: float) -> float:
     """Right-hand side of Eq. (36).
 
     ``e^{-k rho/2} ||z(t_0)|| + ((e^{-(k-1) rho/2} - 1)/(1 - e^{rho/2}) + 1) delta``.
+
+    Examples
+    --------
+    >>> round(theorem1_rhs(1, 0.1, 2.0, 3.0), 6)  # e^{-0.05} 2 + 3 (the sum is empty)
+    4.902459
     """
     geo = (math.exp(-(k - 1) * rho / 2) - 1) / (1 - math.exp(rho / 2)) if rho != 0 else k - 1.0
     return math.exp(-k * rho / 2) * z0 + (geo + 1.0) * delta
@@ -303,6 +308,13 @@ def corollary1_rhs(k: int, rho: float, z0: float, delta: float, *,
     ``(e^{-rho (k-1)/3} - e^{-2 rho/3}) / (1 - e^{rho/3})``; it equals the sum
     ``sum_{i=1}^{k-3} e^{-(k-i) rho/3}`` for ``k >= 3`` but is *negative* for
     ``k = 1, 2``, where the sum is empty. ``closed_form=False`` sums directly.
+
+    Examples
+    --------
+    >>> round(corollary1_rhs(1, 0.1, 0.0, 1.0), 4)  # coefficient of delta below 1
+    0.8208
+    >>> round(corollary1_rhs(1, 0.1, 0.0, 1.0, closed_form=False), 4)  # c + 1
+    2.7236
     """
     if not closed_form:
         geo = sum(math.exp(-(k - i) * rho / 3) for i in range(1, k - 2))
