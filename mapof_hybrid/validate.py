@@ -551,7 +551,8 @@ def lyapunov_trace(
         loc = _location(aut, m, j > 0 and int(modes[j - 1]) == 4)
         if prev is not None:
             ploc, pclock, _ = prev
-            ok = loc is not None and any(
+            in_range = ploc.tail or pclock <= float(ploc.horizon) * (1 + REL_TOL)
+            ok = loc is not None and in_range and any(
                 e.dst == loc.name and pclock >= float(e.after) * (1 - REL_TOL) - 1e-12
                 for e in aut.out_edges(ploc.name))
             if ok and loc is not None:
@@ -595,8 +596,6 @@ def lyapunov_trace(
         Vs.append(Vg)
         y = Y[-1].reshape(-1)
         prev = (loc, float(s), y) if loc is not None else None
-        if loc is None and j + 1 < len(modes):
-            prev = None
         t0 += float(s)
     return LyapunovTrace(name, np.concatenate(ts), np.concatenate(Vs), flow_m, jump_m, nf,
                          nj, tuple(uncovered))
