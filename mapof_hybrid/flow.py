@@ -384,7 +384,8 @@ def _classify(g: Array, dg: Array, M: Array, h: Array) -> tuple[Bools, Bools, Bo
     flip = (g[:-1] >= 0.0) != (g[1:] >= 0.0)
     hM = M * h[:, None]
     mono = np.abs(dg[:-1]) > hM
-    excluded = mono | (np.minimum(np.abs(g[:-1]), np.abs(g[1:])) > hM * h[:, None] / 8.0)
+    # ">=": a dip from g >= m to below zero needs M h^2 / 8 > m (also covers g = 0 = M)
+    excluded = mono | (np.minimum(np.abs(g[:-1]), np.abs(g[1:])) >= hM * h[:, None] / 8.0)
     clean = flip & mono
     unresolved = ~mono & (flip | ~excluded)
     return flip, clean, unresolved
