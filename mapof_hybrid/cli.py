@@ -366,9 +366,11 @@ def _cmd_validate(args: argparse.Namespace) -> int:
                                "violations": list(rep.violations), "notes": list(rep.notes)})
     if args.plot:
         from .plotting import plot_validation
+        from .validate_campaign import PREMISE_IDS
 
-        pick = next((r for r in rep.reports if r.record in rep.violations
-                     or any(not c.holds and c.premises_hold for c in r.checks)),
+        # the first run with a failing prediction, else the first run
+        pick = next((r for r in rep.reports
+                     if any(not c.holds and c.id not in PREMISE_IDS for c in r.checks)),
                     rep.reports[0] if rep.reports else None)
         if pick is not None:
             fig = plot_validation(pick)

@@ -193,14 +193,18 @@ def plot_validation(report: Any, *, labels: tuple[str, ...] = ("rho=0.1", "tight
             if not sel:
                 continue
             color = f"C{i}"
+            mk = "s" if res == "theorem1" else "D"
             ax1.semilogy([r.k for r in sel], [max(r.bound, 1e-12) for r in sel], ls,
-                         color=color, label=f"Eq. ({36 if res == 'theorem1' else 41}) {lab}")
+                         marker=mk, ms=4, color=color,
+                         label=f"Eq. ({36 if res == 'theorem1' else 41}) {lab}")
             bad = [r for r in sel if r.premises]
-            ax1.semilogy([r.k for r in bad], [max(r.bound, 1e-12) for r in bad], "o",
-                         mfc="none", color=color)
+            ax1.semilogy([r.k for r in bad], [max(r.bound, 1e-12) for r in bad], mk, ms=7,
+                         mfc="white", color=color)
     from matplotlib.ticker import MaxNLocator
 
     ax1.xaxis.set_major_locator(MaxNLocator(integer=True))
+    if ks:
+        ax1.set_xlim(min(ks) - 0.5, max(ks) + 0.5)
     ax1.set_xlabel("switching instant k")
     ax1.set_ylabel("norm")
     ax1.set_title(f"{report.name}: bounds at t_k (hollow: premise fails)", fontsize=9)
