@@ -51,9 +51,9 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import Enum
-from functools import cached_property
+from functools import cached_property, lru_cache
 from typing import Any, Protocol
 
 import numpy as np
@@ -340,6 +340,7 @@ class _Problem:
         return self.flows[(int(mode), obstacle if mode is not Mode.ATTRACTION else -1)]
 
 
+@lru_cache(maxsize=32)
 def _problem(
     scenario: Scenario, gains: Gains, geometry: Geometry, reading: Reading,
     tol_pos: float, tol_vel: float,
@@ -481,11 +482,11 @@ class _IvpDriver:
 
         if t_limit <= t_from:
             return None
+        # state at t_from: dense output of the last piece, or (right after a switch at
+        # t0 = t_from - peek) the second-order Taylor step from the switching state
+        y0 = np.concatenate(self.state_at(t_from))
         if self.piece is not None:
-            y0 = np.concatenate(self.state_at(t_from))
             self.close(t_from)
-        else:
-            y0 = self.y0
         sol = solve_ivp(self._rhs(), (t_from, t_limit), y0, method="DOP853", rtol=self.rtol,
                         atol=self.rtol, events=self.events, dense_output=True)
         if sol.status < 0:
@@ -534,6 +535,7 @@ class _Book:
 
 
 def _run(
+    scenario: Scenario,
     prob: _Problem,
     drv: _ExactDriver | _IvpDriver,
     dwell: DwellTimes,
@@ -545,8 +547,7 @@ def _run(
     peek: float,
     max_crossings: int = 100_000,
 ) -> tuple[Termination, str, float, int]:
-    sc = prob.scenario
-    xi, v = sc.xi0, sc.v0
+    xi, v = scenario.xi0, scenario.v0
     zone, act = prob.zone(xi)
     book.zone(0.0, zone, act)
     sup = initial_state(zone, dwell_from_start=dwell_from_start)
@@ -693,13 +694,15 @@ def simulate(
         if not isinstance(val, int | np.integer) or val < 2:
             raise ParameterError(f"{name} must be an integer >= 2, got {val!r}")
     check_scenario(scenario, geometry, allow_close_obstacles=allow_close_obstacles)
-    prob = _problem(scenario, gains, geometry, rd, tol_pos, tol_vel)
+    # the problem data do not depend on the start: cached across the starts of a sweep
+    key = replace(scenario, start=(0.0, 0.0), start_velocity=(0.0, 0.0), name="")
+    prob = _problem(key, gains, geometry, rd, tol_pos, tol_vel)
     drv: _ExactDriver | _IvpDriver = (
         _ExactDriver(prob) if method == "exact" else _IvpDriver(prob, rtol)
     )
     book = _Book(int(zeno_switches), zeno_window, int(max_switches))
     try:
-        term, msg, t_end, crossings = _run(prob, drv, dwell, rl, horizon, book,
+        term, msg, t_end, crossings = _run(scenario, prob, drv, dwell, rl, horizon, book,
                                            dwell_from_start=dwell_from_start, peek=peek)
     except SimulationError as exc:
         last = drv.done[-1].t1 if drv.done else 0.0
