@@ -11,6 +11,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from mapof_hybrid import paper
 from mapof_hybrid.errors import ParameterError
@@ -207,3 +209,19 @@ def test_cli_simulate_writes_json_and_png(tmp_path):
 def test_dwell_zero_allowed():
     tr = simulate(paper.SCENARIO_1, paper.GAINS, paper.GEOMETRY, DwellTimes(0.0, 0.0))
     assert tr.termination in (Termination.TARGET_REACHED, Termination.ZENO)
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    y0=st.floats(-8.0, 10.0),
+    x0=st.floats(-8.0, -2.0),
+    rules=st.sampled_from(["corollary", "theorem"]),
+    reading=st.sampled_from(["corrected", "literal"]),
+)
+def test_property_dwell_and_termination_on_random_starts(y0, x0, rules, reading):
+    """Any start left of the obstacles: dwell rules hold, the run ends for a stated cause."""
+    tr = simulate(paper.SCENARIO_2.with_start((x0, y0)), *P, rules=rules, reading=reading)
+    _check_dwell(tr)
+    assert tr.termination in (Termination.TARGET_REACHED, Termination.ZENO,
+                              Termination.HORIZON)
+    assert tr.segments[0].t0 == 0.0 and tr.segments[-1].t1 == pytest.approx(tr.t_end)
