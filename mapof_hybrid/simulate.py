@@ -515,6 +515,7 @@ class _Book:
     max_switches: int
     events: list[SwitchEvent] = field(default_factory=list)
     zones: list[tuple[float, Zone, int]] = field(default_factory=list)
+    t_good: float = 0.0  # last instant up to which the flow is known to be valid
 
     def zone(self, t: float, zone: Zone, act: int) -> None:
         """Record ``sigma_s`` at ``t`` if it (or the active obstacle) changed."""
@@ -563,6 +564,7 @@ def _run(
             te = earliest_switch_time(sup, zone, dwell, rules)
             if te < horizon:
                 t_limit, timed = max(te, scan_from), True
+        book.t_good = scan_from
         hit = drv.scan(scan_from, t_limit)
         if hit is None:
             t = t_limit
@@ -705,9 +707,11 @@ def simulate(
         term, msg, t_end, crossings = _run(scenario, prob, drv, dwell, rl, horizon, book,
                                            dwell_from_start=dwell_from_start, peek=peek)
     except SimulationError as exc:
-        last = drv.done[-1].t1 if drv.done else 0.0
-        t_end = last if drv.arc is None else last  # type: ignore[union-attr]
+        # keep what was computed: the flow up to the last instant known to be good
+        t_end = book.t_good
         drv.close(t_end)
+        if not drv.done:
+            raise
         term, msg, crossings = Termination.ERROR, str(exc), 0
     return HybridTrajectory(
         scenario=scenario, gains=gains, geometry=geometry, dwell=dwell, reading=rd, rules=rl,

@@ -225,3 +225,21 @@ def test_property_dwell_and_termination_on_random_starts(y0, x0, rules, reading)
     assert tr.termination in (Termination.TARGET_REACHED, Termination.ZENO,
                               Termination.HORIZON)
     assert tr.segments[0].t0 == 0.0 and tr.segments[-1].t1 == pytest.approx(tr.t_end)
+
+
+def test_error_termination_keeps_the_valid_part(monkeypatch):
+    import mapof_hybrid.simulate as sim
+    from mapof_hybrid.errors import SimulationError
+
+    orig, calls = sim.first_crossing, [0]
+
+    def failing(*args, **kwargs):
+        calls[0] += 1
+        if calls[0] == 3:
+            raise SimulationError("forced breakdown")
+        return orig(*args, **kwargs)
+
+    monkeypatch.setattr(sim, "first_crossing", failing)
+    tr = simulate(paper.SCENARIO_1, *P)
+    assert tr.termination is Termination.ERROR and "forced" in tr.message
+    assert tr.segments[-1].t1 == tr.t_end and np.all(np.isfinite(tr.final_position))
