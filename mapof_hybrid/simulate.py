@@ -255,7 +255,7 @@ class HybridTrajectory:
         for zeta in self.scenario.zetas:
             best = (math.inf, 0.0)
             for s in self.segments:
-                n = max(2, math.ceil((s.t1 - s.t0) / 0.005) + 1)
+                n = max(5, math.ceil((s.t1 - s.t0) / 0.005) + 1)
                 ts = np.linspace(s.t0, s.t1, n)
                 d = np.hypot(*(s.state(ts)[0] - zeta).T)
                 cand = [0, n - 1] + [
