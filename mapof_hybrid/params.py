@@ -50,28 +50,25 @@ class Mode(IntEnum):
         return self is not Mode.REPULSION
 
 
-def _positive(name: str, value: float) -> float:
+def _real(name: str, value: float, *, strict: bool) -> float:
+    """``value`` as a finite float, > 0 (``strict``) or >= 0."""
     try:
         v = float(value)
     except (TypeError, ValueError):
         raise ParameterError(f"{name} must be a real number, got {value!r}") from None
     if not math.isfinite(v):
         raise ParameterError(f"{name} must be finite, got {v!r}")
-    if v <= 0.0:
-        raise ParameterError(f"{name} must be > 0, got {v!r}")
+    if v < 0.0 or (strict and v == 0.0):
+        raise ParameterError(f"{name} must be {'>' if strict else '>='} 0, got {v!r}")
     return v
+
+
+def _positive(name: str, value: float) -> float:
+    return _real(name, value, strict=True)
 
 
 def _nonnegative(name: str, value: float) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name} must be a real number, got {value!r}") from None
-    if not math.isfinite(v):
-        raise ParameterError(f"{name} must be finite, got {v!r}")
-    if v < 0.0:
-        raise ParameterError(f"{name} must be >= 0, got {v!r}")
-    return v
+    return _real(name, value, strict=False)
 
 
 def _point(name: str, value: Iterable[float]) -> tuple[float, float]:
