@@ -386,7 +386,7 @@ def _add_simulate(sub: Any) -> None:
         "simulate", help="exact hybrid simulation of the paper's scenarios (Section V)"
     )
     p.add_argument("scenario", choices=["scenario1", "scenario2"])
-    p.add_argument("--reading", choices=["literal", "corrected"], default="corrected")
+    p.add_argument("--reading", choices=["literal", "corrected", "minimal"], default="corrected")
     p.add_argument("--rules", choices=["theorem", "corollary"], default="corollary")
     p.add_argument("--method", choices=["exact", "solve_ivp"], default="exact")
     p.add_argument("--horizon", type=float, default=60.0, metavar="SECONDS")

@@ -16,6 +16,14 @@ Two readings of the paper are implemented (see ``docs/interpretation.md``):
     distance condition on the UAV, ``r_m <= ||xi - zeta|| < r_d`` (the detection
     rule of Section II), and each virtual goal on the side of the zone that
     uses it, so the UAV goes round the obstacle on its own side.
+``Reading.MINIMAL``
+    The equations as printed except the distance condition of Eq. (10), which
+    is put on the UAV as in CORRECTED: the smallest change that gives zones 2
+    and 3 any area. Its wedges (literal ``p_c``) are narrower than the tangent
+    cone and, through the literal ``mu`` and row-vector rotations, not
+    rotation-covariant (they point away from the target when
+    ``eta_x < zeta_x``). Offered to study the paper, whose Scenario 1 narrative it
+    follows more closely (``docs/scenarios.md``); not the default.
 
 Positions are in metres. All functions are pure; ``zones`` is vectorised over
 many positions.
@@ -64,6 +72,7 @@ class Reading(str, Enum):
 
     LITERAL = "literal"
     CORRECTED = "corrected"
+    MINIMAL = "minimal"
 
 
 class Zone(IntEnum):
@@ -80,8 +89,13 @@ def _reading(reading: Reading | str) -> Reading:
         return Reading(reading)
     except ValueError:
         raise ParameterError(
-            f"reading must be 'literal' or 'corrected', got {reading!r}"
+            f"reading must be 'literal', 'corrected' or 'minimal', got {reading!r}"
         ) from None
+
+
+def _printed(reading: Reading | str) -> bool:
+    """Whether the points and angles of Eq. (2)-(7) are taken as printed."""
+    return _reading(reading) in (Reading.LITERAL, Reading.MINIMAL)
 
 
 def _pt(name: str, p: ArrayLike) -> Array:
@@ -118,7 +132,7 @@ def mu_angle(zeta: ArrayLike, eta: ArrayLike, reading: Reading | str = Reading.C
     z, e = _pt("zeta", zeta), _pt("eta", eta)
     _separation(z, e)
     dx, dy = e - z
-    if _reading(reading) is Reading.LITERAL:
+    if _printed(reading):
         raw = math.copysign(math.pi / 2, dy) if dx == 0.0 else math.atan(dy / dx)
     else:
         raw = math.atan2(dy, dx)
@@ -146,7 +160,7 @@ def theta_angle(
     """
     z, e = _pt("zeta", zeta), _pt("eta", eta)
     d = _separation(z, e)
-    if _reading(reading) is Reading.LITERAL:
+    if _printed(reading):
         return math.atan(r_m / d)
     if d <= r_m:
         raise GeometryError(
@@ -173,7 +187,7 @@ def perpendicular_points(
     z = _pt("zeta", zeta)
     mu = mu_angle(z, eta, rd)
     v = np.array([r_m, 0.0])
-    if rd is Reading.LITERAL:
+    if _printed(rd):
         return v @ rotation(mu + math.pi / 2) + z, v @ rotation(mu - math.pi / 2) + z
     return rotation(mu + math.pi / 2) @ v + z, rotation(mu - math.pi / 2) @ v + z
 
@@ -197,7 +211,7 @@ def tangent_points(
     rd = _reading(reading)
     z, e = _pt("zeta", zeta), _pt("eta", eta)
     mu = mu_angle(z, e, rd)
-    if rd is Reading.LITERAL:
+    if _printed(rd):
         th = theta_angle(z, e, r_m, rd)
         R = rotation(-mu)
         return (
@@ -285,7 +299,7 @@ def virtual_goals(
     z = _pt("zeta", zeta)
     p1, p2 = perpendicular_points(z, eta, geometry.r_m, rd)
     s = geometry.goal_offset / geometry.r_m
-    if rd is Reading.LITERAL:
+    if _printed(rd):
         return z + s * (p1 - z), z + s * (p2 - z)
     # corrected p_1 is on the left (zone 3's side), p_2 on the right (zone 2's side)
     return z + s * (p2 - z), z + s * (p1 - z)
@@ -464,7 +478,7 @@ def boundaries(
         return (float(n[0]), float(n[1]), float(n @ a))
 
     d_te = _separation(z, e)
-    if rd is Reading.CORRECTED or geometry.r_m < d_te < geometry.r_d:
+    if rd is not Reading.LITERAL or geometry.r_m < d_te < geometry.r_d:
         pc1, pc2 = tangent_points(z, e, geometry.r_m, rd)
         lines.append(line_through(e, z))  # also carries the ray zeta -> -(eta - zeta)
         for pc in (pc1, pc2):

@@ -137,7 +137,7 @@ def scenarios_section(
             f.set_label(f"Scenario 2, start {runs2[most].scenario.start}: applied mode and zone "
                         "(cf. Fig. 7)")
             figs["scenario2_modes"] = f
-        for rd in ("corrected", "literal") if len(sc1.zetas) else ():
+        for rd in ("corrected", "literal", "minimal") if len(sc1.zetas) else ():
             f = plot_force_map(sc1.zetas[0].tolist(), sc1.eta.tolist(), geometry, rd)
             f.set_label(f"force map (zones of Eq. 10) around the first obstacle, {rd} reading "
                         "(cf. Fig. 3)")

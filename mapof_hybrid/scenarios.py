@@ -145,7 +145,7 @@ def _time_row(cid: str, paper_v: float, sim: float | None, rd: str, rl: str, not
 
 
 def narrative_comparison(
-    readings: tuple[Reading, ...] = (Reading.CORRECTED, Reading.LITERAL),
+    readings: tuple[Reading, ...] = (Reading.CORRECTED, Reading.LITERAL, Reading.MINIMAL),
     rules: tuple[Rules, ...] = (Rules.COROLLARY, Rules.THEOREM),
     method: str = "exact",
 ) -> list[NarrativeRow]:
@@ -210,7 +210,7 @@ class ChatterRow:
 
 
 def chattering_study(
-    readings: tuple[Reading, ...] = (Reading.CORRECTED, Reading.LITERAL),
+    readings: tuple[Reading, ...] = (Reading.CORRECTED, Reading.LITERAL, Reading.MINIMAL),
     rules: tuple[Rules, ...] = (Rules.COROLLARY, Rules.THEOREM),
     **kwargs: Any,
 ) -> list[ChatterRow]:

@@ -274,11 +274,33 @@ def test_rigid_motion_invariance(cfg, rot, tx, ty):
     assume(not _near_boundary(xi, zeta, eta))
     R = np.array([[math.cos(rot), -math.sin(rot)], [math.sin(rot), math.cos(rot)]])
     t = np.array([tx, ty])
-    for reading in Reading:
+    for reading in (Reading.CORRECTED, Reading.LITERAL):
         z1 = zone_of(xi, zeta, eta, G, reading)
         z2 = zone_of(R @ xi + t, R @ zeta + t, R @ eta + t, G, reading)
         # LITERAL: invariant too, but only because zones 2/3 are empty here (D >= r_d)
         assert z1 == z2
+
+
+def test_minimal_reading_is_not_rotation_invariant():
+    # MINIMAL keeps the printed arctan for mu: with the target to the LEFT of the
+    # obstacle, mu is off by pi and the two wedges swap sides (zone 3 <-> zone 2).
+    xi = np.array([-5.0, 1.0])
+    assert zone_of(xi, Z0, E0, G, Reading.MINIMAL) == Zone.AVOID_2  # behind, as intended
+    R = np.array([[-1.0, 0.0], [0.0, -1.0]])  # rotation by pi
+    assert zone_of(R @ xi, Z0, R @ E0, G, Reading.MINIMAL) == Zone.AVOID_1
+    assert zone_of(R @ xi, Z0, R @ E0, G, Reading.CORRECTED) == Zone.AVOID_2
+
+
+def test_minimal_reading_wedge_narrower_than_shadow():
+    # literal p_c1 at theta = arctan(0.3) from zeta -> eta: the wedge at eta towards it
+    # has half-angle atan(3 sin(th) / (10 - 3 cos(th))), narrower than asin(0.3)
+    th = math.atan(0.3)
+    half = math.atan(3 * math.sin(th) / (10 - 3 * math.cos(th)))
+    assert half < math.asin(0.3)
+    y_in, y_out = 14.0 * math.tan(half) * 0.9, 14.0 * math.tan(half) * 1.1  # at x = -4
+    assert zone_of((-4.0, y_in), Z0, E0, G, Reading.MINIMAL) == Zone.AVOID_2
+    assert zone_of((-4.0, y_out), Z0, E0, G, Reading.MINIMAL) == Zone.ATTRACTION
+    assert zone_of((-4.0, y_out), Z0, E0, G, Reading.CORRECTED) == Zone.AVOID_2
 
 
 @given(configs())

@@ -60,7 +60,7 @@ def test_scenario1_literal_has_no_avoidance_mode():
 def test_narrative_rows_cover_every_claim_and_reading():
     rows = narrative_comparison()
     assert {r.claim_id for r in rows} == IDS
-    assert len(rows) == len(IDS) * 4
+    assert len(rows) == len(IDS) * 6  # 3 readings x 2 rule sets
     assert {r.status for r in rows} <= {"match", "mismatch", "absent"}
     for r in rows:
         if r.claim_id.startswith("scenario1_t_") and r.simulated is not None:
@@ -80,7 +80,7 @@ def test_dwell_binding_detects_T_D2_hold():
 
 def test_chattering_study_paper_scenarios_are_zeno_free():
     rows = chattering_study()
-    assert len(rows) == 4 * 9
+    assert len(rows) == 6 * 9  # 3 readings x 2 rule sets x (Scenario 1 + 8 starts)
     assert zeno_free(rows)
     for r in rows:
         if r.shortest_stay_mode4 is not None:
