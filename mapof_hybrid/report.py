@@ -226,8 +226,8 @@ def build_report(
         f"virtual goals at {geometry.goal_offset:g} m. rho = {rho:g}, mu = {mu:g} m, "
         f"T_t = {T_t:g} s; simulations with T_D1 = {dwell.T_D1:g} s, T_D2 = {dwell.T_D2:g} s.",
         "",
-        "Partition reading: corrected by default (docs/interpretation.md); the literal "
-        "reading is reported beside it where it matters.",
+        "Partition reading: corrected by default (docs/interpretation.md); the literal and "
+        "minimal readings are reported beside it where they matter.",
     ]
     parts: list[str] = ["\n".join(head)]
     data: dict[str, Any] = {

@@ -82,7 +82,7 @@ def scenarios_section(
             "",
             _run_table(runs2),
         ]
-        progress("scenarios: Section V narrative under both readings and both rule sets")
+        progress("scenarios: Section V narrative under each reading and rule set")
         rows = narrative_comparison()
         data["narrative"] = [r.__dict__ for r in rows]
         text += [
