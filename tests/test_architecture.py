@@ -26,6 +26,7 @@ LEVEL = {
     "switching_graph": 7,
     "flow": 7,
     "dwell": 8,
+    "trajectory": 8,
     "lmi": 9,
     "lmi_affine": 9,
     "simulate": 9,
