@@ -105,8 +105,8 @@ class _Entry:
 
 _REGISTRY: dict[str, _Entry] = {}
 
-#: Modules that register further claims when imported (simulator, LMI, ...).
-#: :func:`check_claims` imports those that exist.
+#: Modules that register further claims when imported (the simulator's scenario
+#: claims); :func:`check_claims` imports them.
 PLUGIN_MODULES: tuple[str, ...] = ("mapof_hybrid.scenario_claims",)
 
 
@@ -135,12 +135,9 @@ def claim_ids() -> list[str]:
 
 
 def _load_plugins() -> None:
+    # plugins ship with the package: a failing import is a bug and must be loud
     for name in PLUGIN_MODULES:
-        try:
-            importlib.import_module(name)
-        except ModuleNotFoundError as exc:
-            if exc.name != name:
-                raise
+        importlib.import_module(name)
 
 
 def check_claims(ids: Iterable[str] | None = None) -> list[ClaimResult]:
@@ -166,14 +163,6 @@ def check_claims(ids: Iterable[str] | None = None) -> list[ClaimResult]:
         except MapofError as exc:
             out.append(ClaimResult(cid, e.equation, None, None, Status.NOT_CHECKABLE,
                                    f"check failed: {exc}"))
-    if ids is None and not any(c.startswith("scenario") for c in _REGISTRY):
-        out.append(ClaimResult(
-            "scenario_claims", "Section V-A, V-B", paper.SCENARIO_1_NARRATIVE, None,
-            Status.NOT_CHECKABLE,
-            "The scenario narrative (avoidance at 0.33 s, zone 1 at 1.71 s, attraction at "
-            "1.93 s; Scenario 2's eight switches) needs the simulator; no module in "
-            f"PLUGIN_MODULES {PLUGIN_MODULES} has registered scenario claims yet.",
-        ))
     return out
 
 

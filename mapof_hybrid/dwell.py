@@ -128,16 +128,19 @@ def T_D1_bound(a: float, alpha_minus: float, rho: float) -> float:
     return _over(a_ + r, am)
 
 
+def _T_D2(
+    n_a: int, a: float, alpha_minus: float, alpha_plus: float, T_t: float, rho: float
+) -> float:
+    """``(n_a a + alpha^+ T_t + rho) / alpha^-``: Eq. (28) with n_a = 2, Eq. (37) with 3."""
+    return _over(n_a * _a(a) + _num("alpha_plus", alpha_plus) * _tt(T_t) + _pos("rho", rho),
+                 _num("alpha_minus", alpha_minus))
+
+
 def T_D2_theorem(
     a: float, alpha_minus: float, alpha_plus: float, T_t: float, rho: float
 ) -> float:
     """Eq. (28), Theorem 1: ``T_D2 >= (2a + alpha^+ T_t + rho) / alpha^-``."""
-    a_ = _a(a)
-    am = _num("alpha_minus", alpha_minus)
-    ap = _num("alpha_plus", alpha_plus)
-    tt = _tt(T_t)
-    r = _pos("rho", rho)
-    return _over(2 * a_ + ap * tt + r, am)
+    return _T_D2(2, a, alpha_minus, alpha_plus, T_t, rho)
 
 
 def T_D2_corollary(
@@ -148,12 +151,7 @@ def T_D2_corollary(
     The corollary also asks ``0 < rho < a``; that side condition is reported by
     :func:`dwell_report`, not enforced here.
     """
-    a_ = _a(a)
-    am = _num("alpha_minus", alpha_minus)
-    ap = _num("alpha_plus", alpha_plus)
-    tt = _tt(T_t)
-    r = _pos("rho", rho)
-    return _over(3 * a_ + ap * tt + r, am)
+    return _T_D2(3, a, alpha_minus, alpha_plus, T_t, rho)
 
 
 def T_in_bound(a: float, alpha_minus: float, d_in: float, dist_pin_g1: float) -> float:

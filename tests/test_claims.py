@@ -229,11 +229,7 @@ def test_cli_bounds(tmp_path, capsys):
     assert main(["bounds", "--mu", "5.0"]) == 2  # mu >= r_m: ParameterError -> exit 2
 
 
-def test_scenario_placeholder_until_a_plugin_registers():
-    ids = [r.id for r in check_claims()]
-    if not any(i.startswith("scenario") and i != "scenario_claims" for i in C._REGISTRY):
-        assert "scenario_claims" in ids
-
+def test_registered_plugin_claims_are_checked():
     @register("scenario_test_claim", "Section V-A")
     def _s() -> ClaimResult:
         return ClaimResult("scenario_test_claim", "Section V-A", 0.33, 0.33,
@@ -241,6 +237,8 @@ def test_scenario_placeholder_until_a_plugin_registers():
 
     try:
         ids = [r.id for r in check_claims()]
-        assert "scenario_test_claim" in ids and "scenario_claims" not in ids
+        assert "scenario_test_claim" in ids and "scenario1_t_avoid" in ids
+        with pytest.raises(ParameterError, match="already registered"):
+            register("scenario_test_claim", "x")(_s)
     finally:
         C._REGISTRY.pop("scenario_test_claim")

@@ -53,6 +53,8 @@ def test_stable_only_status(claims, baseline):
     assert (claims["scenario1_stable_only"].status is Status.REPRODUCED) == stable
 
 
-def test_placeholder_gone_once_registered():
-    ids = [c.id for c in check_claims()]
-    assert "scenario1_t_avoid" in ids and "scenario_claims" not in ids
+def test_every_narrative_claim_is_registered():
+    ids = {c.id for c in check_claims()}
+    assert {"scenario1_t_avoid", "scenario1_t_zone1", "scenario1_t_attract",
+            "scenario1_stable_only", "scenario2_all_reach", "scenario2_all_avoid",
+            "scenario2_eight_switches"} <= ids
