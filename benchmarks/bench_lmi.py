@@ -56,7 +56,7 @@ def timed(f, repeat=3):
 
 
 def main() -> None:
-    from mapof_hybrid.lmi import min_dwell_time
+    from mapof_hybrid.certify.lmi import min_dwell_time
 
     min_dwell_time(PAIR, tol=1e-2, lower_bound=False)  # warm-up: imports, cvxpy caches
     t_naive, v_naive = timed(lambda: naive_min_dwell(PAIR))

@@ -19,7 +19,7 @@ import time
 import numpy as np
 
 from mapof_hybrid import paper
-from mapof_hybrid.simulate import simulate
+from mapof_hybrid.sim.exact import simulate
 
 
 def _runs(method: str, rtol: float = 1e-12):

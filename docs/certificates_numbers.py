@@ -3,13 +3,13 @@
 Run: ``python docs/certificates_numbers.py``
 """
 
-from mapof_hybrid.geometry import virtual_goals
-from mapof_hybrid.lmi import certify, max_unstable_dwell, min_dwell_time, min_recovery_dwell
-from mapof_hybrid.lmi_affine import target_basin, ultimate_bound
-from mapof_hybrid.modes import block_matrix, closed_loop_modes
-from mapof_hybrid.paper import GAINS, GEOMETRY
-from mapof_hybrid.paper import SCENARIO_1 as S
-from mapof_hybrid.switching_graph import dwell_automaton, mapof_automaton, mapof_graph
+from mapof_hybrid.model.geometry import virtual_goals
+from mapof_hybrid.certify.lmi import certify, max_unstable_dwell, min_dwell_time, min_recovery_dwell
+from mapof_hybrid.certify.affine import target_basin, ultimate_bound
+from mapof_hybrid.model.modes import block_matrix, closed_loop_modes
+from mapof_hybrid.model.paper import GAINS, GEOMETRY
+from mapof_hybrid.model.paper import SCENARIO_1 as S
+from mapof_hybrid.certify.switching_graph import dwell_automaton, mapof_automaton, mapof_graph
 
 PAIRS = {
     "pair 1": [[[0, 1], [-2, -1]], [[0, 1], [-9, -1]]],

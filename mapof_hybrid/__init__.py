@@ -17,7 +17,8 @@ from .errors import (
     ParameterError,
     SimulationError,
 )
-from .params import DwellTimes, Gains, Geometry, Mode, Scenario, check_scenario
+from .model import paper
+from .model.params import DwellTimes, Gains, Geometry, Mode, Scenario, check_scenario
 
 __version__ = "0.1.0"
 
@@ -34,4 +35,5 @@ __all__ = [
     "SimulationError",
     "__version__",
     "check_scenario",
+    "paper",
 ]

@@ -8,7 +8,7 @@ Method: ``symbolic.derive_error_dynamics`` builds the right-hand side from the
 forces typed from Eq. (8) and takes its Jacobian and its value at ``x = 0``; here
 it is compared exactly (``simplify(derived - printed) == 0``) with Eq. (17)-(18)
 typed from the paper, for symbolic positive gains and symbolic points. Then the
-numeric matrices of :mod:`mapof_hybrid.modes` are compared with the exact ones at
+numeric matrices of :mod:`mapof_hybrid.model.modes` are compared with the exact ones at
 the paper's gains (Section V) and rational points.
 
 Verdict: reproduced (Eq. 17 and Eq. 18 follow from Eq. 8, 12, 14 exactly).
@@ -20,9 +20,9 @@ import numpy as np
 import sympy as sp
 
 from mapof_hybrid import paper
-from mapof_hybrid.modes import mode_matrices, mode_offsets
-from mapof_hybrid.params import Mode
-from mapof_hybrid.symbolic import (
+from mapof_hybrid.model.modes import mode_matrices, mode_offsets
+from mapof_hybrid.model.params import Mode
+from mapof_hybrid.model.symbolic import (
     derive_error_dynamics,
     gain_values,
     k_d,

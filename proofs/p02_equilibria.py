@@ -20,8 +20,8 @@ from __future__ import annotations
 
 import sympy as sp
 
-from mapof_hybrid.params import Mode
-from mapof_hybrid.symbolic import (
+from mapof_hybrid.model.params import Mode
+from mapof_hybrid.model.symbolic import (
     k_d,
     k_zeta,
     point,

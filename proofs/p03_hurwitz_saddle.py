@@ -17,8 +17,8 @@ from __future__ import annotations
 
 import sympy as sp
 
-from mapof_hybrid.params import Mode
-from mapof_hybrid.symbolic import k_d, k_eta, k_zeta, symbolic_blocks, symbolic_mode_matrices
+from mapof_hybrid.model.params import Mode
+from mapof_hybrid.model.symbolic import k_d, k_eta, k_zeta, symbolic_blocks, symbolic_mode_matrices
 
 s = sp.Symbol("s")
 

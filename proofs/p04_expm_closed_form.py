@@ -1,6 +1,6 @@
 """p04: closed form of e^{B t} for the 2x2 blocks, of ||e^{B t}||_2, and of its supremum.
 
-Claim (used by ``mapof_hybrid.expbounds``; the paper's Eq. 20-22 only assert that
+Claim (used by ``mapof_hybrid.bounds.expbounds``; the paper's Eq. 20-22 only assert that
 constants exist): for ``B = tau I + N`` (N traceless, ``N^2 = delta I``),
 
 * ``e^{B t} = e^{tau t} (phi_0 I + phi_1 N)`` in the real / complex / repeated cases;
@@ -20,8 +20,8 @@ from __future__ import annotations
 
 import sympy as sp
 
-from mapof_hybrid.params import Mode
-from mapof_hybrid.symbolic import expm_companion, k_d, k_eta, symbolic_blocks
+from mapof_hybrid.model.params import Mode
+from mapof_hybrid.model.symbolic import expm_companion, k_d, k_eta, symbolic_blocks
 
 t = sp.Symbol("t", positive=True)
 p, q, r, tau = sp.symbols("p q r tau", real=True)

@@ -16,7 +16,7 @@ Verdicts:
 * Not every activation is finite: a radial entry at speed ``r_m |lambda_-|``
   (21.487 m/s at the paper's gains) is ``z(t) = r_m e^{lambda_- t}``, which never
   leaves zone 4. Exit times grow without bound near that speed (numbers in
-  ``mapof_hybrid.dwell.mode4_passage``; 2.33 s for the entry that comes within
+  ``mapof_hybrid.bounds.dwell.mode4_passage``; 2.33 s for the entry that comes within
   mu = 5 cm, not 0.5 s).
 * A speed bound: the energies ``|xi'|^2/2 + k |xi - c|^2/2`` of modes 1-3 decrease
   (``E' = -k_d |xi'|^2``). From Scenario 1's start at rest, the mode-1 energy allows
@@ -31,7 +31,7 @@ from __future__ import annotations
 import sympy as sp
 
 from mapof_hybrid import paper
-from mapof_hybrid.symbolic import gain_values, k_d, k_eta, k_g, k_zeta
+from mapof_hybrid.model.symbolic import gain_values, k_d, k_eta, k_g, k_zeta
 
 a, ap, mu, r_m, T = sp.symbols("a alpha_p mu r_m T", positive=True)
 t = sp.Symbol("t", nonnegative=True)

@@ -1,0 +1,162 @@
+"""Subcommands that simulate: ``simulate`` and ``validate``."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from ._common import add_gain_arguments, fmt_num, gains_from_args, write_json
+
+
+def _add_simulate(sub: Any) -> None:
+    p = sub.add_parser(
+        "simulate", help="exact hybrid simulation of the paper's scenarios (Section V)"
+    )
+    p.add_argument("scenario", choices=["scenario1", "scenario2"])
+    p.add_argument("--reading", choices=["literal", "corrected", "minimal"], default="corrected")
+    p.add_argument("--rules", choices=["theorem", "corollary"], default="corollary")
+    p.add_argument("--method", choices=["exact", "solve_ivp"], default="exact")
+    p.add_argument("--horizon", type=float, default=60.0, metavar="SECONDS")
+    add_gain_arguments(p)
+    p.add_argument("--json", metavar="FILE", help="write events and facts as JSON")
+    p.add_argument("--plot", metavar="FILE.png", help="trajectory and mode figure (Fig. 4-7)")
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from ..model import paper
+    from ..sim.scenarios import run_scenario1, run_scenario2
+
+    gains = gains_from_args(args)
+    kw = {"reading": args.reading, "rules": args.rules, "method": args.method,
+          "horizon": args.horizon}
+    runs = ((run_scenario1(gains, **kw),) if args.scenario == "scenario1"
+            else run_scenario2(gains, **kw))
+    print(f"{args.scenario}: reading={args.reading} rules={args.rules} method={args.method} "
+          f"T_D1={paper.DWELL.T_D1:g} s T_D2={paper.DWELL.T_D2:g} s")
+    for tr in runs:
+        seq = " ".join(f"{int(e.from_mode)}->{int(e.to_mode)}@{e.t:.4f}" for e in tr.events)
+        dmin = ", ".join(f"{d:.3f}" for d, _ in tr.min_distance)
+        ttt = "-" if tr.time_to_target is None else f"{tr.time_to_target:.3f} s"
+        print(f"  start {tr.scenario.start}: {tr.termination.value}, time to target {ttt}, "
+              f"{tr.switches} switches [{seq}], min distance [{dmin}] m")
+    if args.json:
+        recs = [tr.summary() for tr in runs]
+        write_json(args.json, recs[0] if args.scenario == "scenario1" else {"runs": recs})
+        print(f"JSON written to {args.json}")
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from ..report.plotting import plot_modes, plot_trajectories
+
+        pick = max(range(len(runs)), key=lambda i: runs[i].switches)
+        fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 8), height_ratios=[2.2, 1])
+        plot_trajectories(runs, a1, highlight=pick if len(runs) > 1 else None)
+        plot_modes(runs[pick], a2)
+        fig.tight_layout()
+        Path(args.plot).parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(args.plot, dpi=120)
+        plt.close(fig)
+        print(f"figure written to {args.plot}")
+    return 0
+
+
+def _add_validate(sub: Any) -> None:
+    p = sub.add_parser(
+        "validate",
+        help="hold Theorem 1 / Corollary 1 (Eq. 36, 41), the LMI certificates and the "
+        "mode-4 passage predictions against simulated trajectories",
+    )
+    p.add_argument("which", choices=["scenario1", "scenario2", "random"])
+    p.add_argument("--runs", type=int, default=200, help="random: number of runs (200)")
+    p.add_argument("--seed", type=int, default=0, help="random: seed (0)")
+    p.add_argument("--gain-sets", type=int, default=3,
+                   help="random: size of the gain pool, set 0 = the paper's (3)")
+    p.add_argument("--horizon", type=float, default=None,
+                   help="simulated time per run, s (60 for the scenarios, 40 random)")
+    p.add_argument("--no-certificates", action="store_true",
+                   help="skip the LMI certificates (no cvxpy)")
+    p.add_argument("--json", metavar="FILE", help="write checks, summary and tables as JSON")
+    p.add_argument("--plot", metavar="FILE.png",
+                   help="||z(t_k)|| against the bounds over k, and V(x(t)) over t")
+    p.add_argument("--out-dir", metavar="DIR", default=None,
+                   help="where each violating run is saved as a scenario JSON "
+                   "(default: FILE_violations/ beside --json)")
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from ..validate.campaigns import campaign, scenario_reports
+    from ..validate.checks import switch_records
+
+    certs = not args.no_certificates
+    if args.which == "random":
+        rep = campaign(args.runs, args.seed, n_gain_sets=args.gain_sets,
+                       horizon=40.0 if args.horizon is None else args.horizon,
+                       use_certificates=certs)
+    else:
+        rep = scenario_reports(args.which, horizon=60.0 if args.horizon is None
+                               else args.horizon, use_certificates=certs)
+    print(f"validate {args.which}: {len(rep.reports)} runs, {len(rep.checks)} checks")
+    hdr = f"{'check':32s}{'checks':>7s}{'fail':>6s}{'fail|prem':>10s}{'worst margin':>14s}  run"
+    print(hdr)
+    for cid, d in rep.summary.items():
+        print(f"{cid:32s}{d['checks']:7d}{d['violations']:6d}"
+              f"{d['violations_premises_hold']:10d}{fmt_num(d['worst_margin'], 14)}"
+              f"  {d['worst_run']}")
+    print("fail|prem: failures with every premise of the result holding on the run")
+    if args.which != "random":
+        for r in rep.reports:
+            print(f"\n{r.name}: modes {[int(m) for m in r.run.modes]}, switches at "
+                  + ", ".join(f"{t:.3f}" for t in r.run.times[1:-1]) + " s")
+            print(f"  {'result':11s}{'label':9s}{'k':>3s}{'||z(t_k)||':>12s}{'bound':>13s}"
+                  f"{'margin':>13s}  premises")
+            for row in r.table():
+                if row["label"] in ("rho=0.1", "tight"):
+                    print(f"  {row['result']:11s}{row['label']:9s}{row['k']:3d}"
+                          f"{row['norm_z']:12.4f}{row['bound']:13.4f}{row['margin']:13.4f}"
+                          f"  {'ok' if not row['premises_failed'] else row['premises_failed'][0]}")
+    for n in rep.notes:
+        print(f"note: {n}")
+    out_dir = args.out_dir
+    if out_dir is None and args.json:
+        out_dir = str(Path(args.json).with_suffix("")) + "_violations"
+    if rep.violations:
+        if out_dir is None:
+            print(f"{len(rep.violations)} runs with violations (pass --json or --out-dir "
+                  "to save them)")
+        else:
+            for i, v in enumerate(rep.violations):
+                write_json(Path(out_dir) / f"violation_{i:04d}.json", v)
+            print(f"{len(rep.violations)} runs with violations saved in {out_dir}/")
+    if args.json:
+        runs = [] if args.which == "random" else [
+            {"name": r.name, "modes": [int(m) for m in r.run.modes],
+             "times": r.run.times, "instants": switch_records(r.run), "table": r.table(),
+             "eq30_residuals": r.eq30} for r in rep.reports]
+        write_json(args.json, {"which": args.which, "seed": args.seed,
+                               "checks": [c.as_dict() for c in rep.checks],
+                               "summary": rep.summary, "runs": runs,
+                               "violations": list(rep.violations), "notes": list(rep.notes)})
+    if args.plot:
+        from ..report.plotting import plot_validation
+        from ..validate.campaigns import PREMISE_IDS
+
+        # the first run with a failing prediction, else the first run
+        pick = next((r for r in rep.reports
+                     if any(not c.holds and c.id not in PREMISE_IDS for c in r.checks)),
+                    rep.reports[0] if rep.reports else None)
+        if pick is not None:
+            fig = plot_validation(pick)
+            Path(args.plot).parent.mkdir(parents=True, exist_ok=True)
+            fig.savefig(args.plot, dpi=120)
+            print(f"figure ({pick.name}) written to {args.plot}")
+    return 0
+
+
+COMMANDS = {
+    "simulate": (_add_simulate, _cmd_simulate),
+    "validate": (_add_validate, _cmd_validate),
+}

@@ -1,0 +1,61 @@
+"""Simulation: the exact hybrid simulator of the closed loop (Eq. 11-16).
+
+Closed-form affine flows and certified crossing search (:mod:`~mapof_hybrid.sim.flow`),
+the simulator (:func:`simulate`, :mod:`~mapof_hybrid.sim.exact`), its immutable result
+types (:mod:`~mapof_hybrid.sim.trajectory`) and the paper's Section V scenarios
+(:mod:`~mapof_hybrid.sim.scenarios`). An engine: it uses the model.
+"""
+
+from __future__ import annotations
+
+from .exact import (
+    HybridTrajectory,
+    Segment,
+    SwitchEvent,
+    Termination,
+    simulate,
+)
+from .flow import (
+    Arc,
+    EventFunctions,
+    ModeFlow,
+    first_crossing,
+    flow_from_affine,
+    mode_flow,
+)
+from .scenarios import (
+    ChatterRow,
+    NarrativeRow,
+    chattering_study,
+    dwell_binding,
+    narrative_comparison,
+    narrative_markdown,
+    run_scenario1,
+    run_scenario2,
+    scenario1_facts,
+    zeno_free,
+)
+
+__all__ = [
+    "Arc",
+    "chattering_study",
+    "ChatterRow",
+    "dwell_binding",
+    "EventFunctions",
+    "first_crossing",
+    "flow_from_affine",
+    "HybridTrajectory",
+    "mode_flow",
+    "ModeFlow",
+    "narrative_comparison",
+    "narrative_markdown",
+    "NarrativeRow",
+    "run_scenario1",
+    "run_scenario2",
+    "scenario1_facts",
+    "Segment",
+    "simulate",
+    "SwitchEvent",
+    "Termination",
+    "zeno_free",
+]

@@ -1,0 +1,157 @@
+"""Dwell times side by side: the paper's formulas, tight constants, LMI certificates.
+
+One pure function, :func:`compare_dwell_times`, computes what ``mapof-hybrid
+certify``, ``reproduce`` and ``analyze`` show: for ``T_D1`` (Eq. 27) and ``T_D2``
+(Eq. 28 / Eq. 37) the value of the paper's formula with the paper's constants
+(Eq. 21-24), with the tight constants of :mod:`mapof_hybrid.bounds.expbounds`, and the
+bracket ``[lower bound, certified]`` of the LMI certificates of
+:mod:`mapof_hybrid.certify.lmi`, each certificate already re-verified without the solver.
+
+References
+----------
+Archila, Vande Wouwer, Schiffer, Eq. (27), (28), (37); Geromel & Colaneri (2006);
+Briat (2015) for the clock-dependent conditions.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from ..model import paper
+from ..model.params import Gains, Geometry
+
+__all__ = ["DwellComparison", "compare_dwell_times"]
+
+
+@dataclass(frozen=True)
+class DwellComparison:
+    """The ``T_D1`` / ``T_D2`` comparison.
+
+    Attributes
+    ----------
+    gains : Gains
+    T_t, T_D1_used : float
+        Maximum time in mode 4 and the ``T_D1`` assumed by the ``T_D2`` certificate, s.
+    rules : str
+        Switching rules of the ``T_D2`` certificate (``"corollary1"``, ``"theorem1"``,
+        ``"eq11"``).
+    segments : int
+    T_D1, T_D2 : dict
+        Keys ``certified``, ``lower_bound``, ``method``, ``paper`` (formula with the
+        paper's constants), ``theorem_tight`` (formula with tight constants),
+        ``paper_printed``, ``formula``; ``T_D1`` also ``certified_pwl``, ``T_D2``
+        also ``witness``.
+    certificates : dict
+        Serialised certificates (:meth:`DwellCertificate.to_dict`).
+    """
+
+    gains: Gains
+    T_t: float
+    T_D1_used: float
+    rules: str
+    segments: int
+    T_D1: dict[str, Any]
+    T_D2: dict[str, Any]
+    certificates: dict[str, Any]
+
+    def as_dict(self) -> dict[str, Any]:
+        """The JSON record of ``certify --json``."""
+        return {
+            "gains": self.gains,
+            "T_t": self.T_t,
+            "rules": self.rules,
+            "segments": self.segments,
+            "T_D1": self.T_D1,
+            "T_D2": self.T_D2,
+            "certificates": self.certificates,
+            "note": "certificates are for the 2x2 blocks of Eq. (17); DwellCertificate.kron(2) "
+            "lifts them to the 4x4 modes (same inequalities, each eigenvalue twice)",
+        }
+
+
+def compare_dwell_times(
+    gains: Gains,
+    geometry: Geometry | None = None,
+    *,
+    T_t: float | None = None,
+    T_D1: float | None = None,
+    segments: int = 16,
+    rules: str = "corollary1",
+    rho: float | None = None,
+    mu: float | None = None,
+) -> DwellComparison:
+    """Compute the comparison for any gains.
+
+    Parameters
+    ----------
+    gains : Gains
+    geometry : Geometry, optional
+        Default the paper's (only ``r_m`` matters, through ``T_t`` of Eq. 26).
+    T_t : float, optional
+        Maximum time in mode 4, s; default the paper's 0.5 s (Section V).
+    T_D1 : float, optional
+        ``T_D1`` assumed by the ``T_D2`` certificate; default the printed 1.60 s.
+    segments : int, default 16
+        Pieces of the piecewise-linear ``P(tau)``.
+    rules : {"corollary1", "theorem1", "eq11"}
+    rho, mu : float, optional
+        Margin ``rho`` and minimum distance ``mu`` of Eq. (26)-(28); default the
+        paper's 0.1 and 0.05 m.
+
+    Returns
+    -------
+    DwellComparison
+
+    Raises
+    ------
+    CertificateError
+        If a solver fails in a way the bisection cannot absorb.
+    ParameterError
+        Bad times or gains.
+    """
+    from ..bounds.dwell import dwell_report
+    from ..certify.lmi import min_dwell_time, min_recovery_dwell
+    from ..model.modes import block_matrix
+
+    geometry = paper.GEOMETRY if geometry is None else geometry
+    T_t = paper.T_T if T_t is None else T_t
+    T_D1_used = paper.DWELL.T_D1 if T_D1 is None else T_D1
+    rho = paper.RHO if rho is None else rho
+    mu = paper.MU_MIN if mu is None else mu
+    rep = dwell_report(gains, geometry, rho, mu, T_t=T_t).by_label
+    pap, tig = rep.get("paper"), rep.get("tight")
+    stable = {m: block_matrix(gains, m) for m in (1, 2, 3)}
+    c1 = min_dwell_time(stable, method="expm", tol=1e-4)
+    c1_pwl = min_dwell_time(stable, method="pwl", segments=segments, tol=1e-4, lower_bound=False)
+    c2 = min_recovery_dwell(gains, T_D1=T_D1_used, T_t=T_t, segments=segments, rules=rules)
+    eq = "T_D2_theorem" if rules == "theorem1" else "T_D2_corollary"
+    return DwellComparison(
+        gains=gains,
+        T_t=T_t,
+        T_D1_used=T_D1_used,
+        rules=rules,
+        segments=segments,
+        T_D1={
+            "certified": c1.value,
+            "certified_pwl": c1_pwl.value,
+            "lower_bound": c1.lower_bound,
+            "method": "Geromel-Colaneri exp(A'T) P_j exp(AT) < P_i, modes 1-3, all switches",
+            "paper": None if pap is None else pap.T_D1,
+            "theorem_tight": None if tig is None else tig.T_D1,
+            "paper_printed": paper.DWELL.T_D1,
+            "formula": "Eq. (27)",
+        },
+        T_D2={
+            "certified": c2.value,
+            "lower_bound": c2.lower_bound,
+            "method": f"clock-dependent piecewise-linear P(tau), {segments} segments, rules "
+            f"{rules}, T_D1 = {T_D1_used:g} s, T_t = {T_t:g} s",
+            "paper": None if pap is None else getattr(pap, eq),
+            "theorem_tight": None if tig is None else getattr(tig, eq),
+            "paper_printed": paper.DWELL.T_D2,
+            "formula": "Eq. (28)" if rules == "theorem1" else "Eq. (37)",
+            "witness": c2.witness,
+        },
+        certificates={"T_D1": c1.to_dict(), "T_D1_pwl": c1_pwl.to_dict(), "T_D2": c2.to_dict()},
+    )
