@@ -23,6 +23,10 @@ def add_quiet_argument(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress output on stderr")
 
 
+def _noop(n: int = 1) -> None:
+    return None
+
+
 def _quiet(args: argparse.Namespace) -> bool:
     return bool(getattr(args, "quiet", False))
 
@@ -33,17 +37,20 @@ def progress_bar(
 ) -> Iterator[Callable[[int], None]]:
     """A tqdm bar on stderr as an ``advance(n)`` callback; a no-op with ``--quiet``."""
     if _quiet(args):
-        yield lambda n=1: None
+        yield _noop
         return
     try:
         from tqdm import tqdm
     except ImportError:  # pragma: no cover - tqdm is a dependency
-        yield lambda n=1: None
+        yield _noop
         return
     bar: Any = tqdm(total=total, desc=desc, unit=unit, file=sys.stderr, dynamic_ncols=True,
                     leave=False, mininterval=0.25)
+    def advance(n: int = 1) -> None:
+        bar.update(n)
+
     try:
-        yield lambda n=1: bar.update(n)
+        yield advance
     finally:
         bar.close()
 
