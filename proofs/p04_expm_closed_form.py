@@ -13,7 +13,7 @@ constants exist): for ``B = tau I + N`` (N traceless, ``N^2 = delta I``),
 
 Method: exact sympy identities on a generic 2x2 matrix and on the companion
 blocks. Verdict: reproduced (the closed forms hold; numerical agreement with
-mpmath at 50 digits is in tests/test_expbounds.py).
+mpmath at 50 digits is in tests/bounds/test_expbounds.py).
 """
 
 from __future__ import annotations

@@ -20,7 +20,7 @@ with ``phi_1 = sinh(w t)/w`` (``delta = w^2 > 0``), ``t`` (``delta = 0``) or
 The supremum of ``f(t) = (tau - c) t + asinh(beta |phi_1(t)|)`` has one interior
 critical point at most (squared first-order condition is linear in ``phi_1^2``),
 so it is found in closed form; ``proofs/p04_expm_closed_form.py`` derives this
-and ``tests/test_expbounds.py`` checks it against mpmath at 50 digits.
+and ``tests/bounds/test_expbounds.py`` checks it against mpmath at 50 digits.
 
 References
 ----------

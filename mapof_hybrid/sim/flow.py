@@ -35,7 +35,7 @@ computed from the state at ``t_a`` (:meth:`Arc.bounds`, no sampling). Then
 So a zero is missed only if ``g`` dips past zero by less than ``M h_min^2 / 8`` over
 a step shorter than ``h_min`` (1e-12 s): a graze of depth about 1e-22 m^2, which is
 no crossing at floating-point resolution. Crossings twice within one coarse step,
-and tangential touches, are handled by construction; ``tests/test_flow.py`` checks
+and tangential touches, are handled by construction; ``tests/sim/test_flow.py`` checks
 both against an mpmath solution.
 
 Units: m, s.
