@@ -1,13 +1,21 @@
 """Simulation: the exact hybrid simulator of the closed loop (Eq. 11-16).
 
 Closed-form affine flows and certified crossing search (:mod:`~mapof_hybrid.sim.flow`),
-the simulator (:func:`simulate`, :mod:`~mapof_hybrid.sim.exact`), its immutable result
-types (:mod:`~mapof_hybrid.sim.trajectory`) and the paper's Section V scenarios
+the exact minimum distance to the obstacles (:mod:`~mapof_hybrid.sim.clearance`), the
+simulator (:func:`simulate`, :mod:`~mapof_hybrid.sim.exact`), its immutable result types
+(:mod:`~mapof_hybrid.sim.trajectory`) and the paper's Section V scenarios
 (:mod:`~mapof_hybrid.sim.scenarios`). An engine: it uses the model.
 """
 
 from __future__ import annotations
 
+from .clearance import (
+    DEFAULT_RADIUS,
+    Clearance,
+    arc_clearance,
+    segment_clearance,
+    trajectory_clearance,
+)
 from .exact import (
     HybridTrajectory,
     Segment,
@@ -37,7 +45,10 @@ from .scenarios import (
 )
 
 __all__ = [
+    "arc_clearance",
     "Arc",
+    "Clearance",
+    "DEFAULT_RADIUS",
     "chattering_study",
     "ChatterRow",
     "dwell_binding",
@@ -54,8 +65,10 @@ __all__ = [
     "run_scenario2",
     "scenario1_facts",
     "Segment",
+    "segment_clearance",
     "simulate",
     "SwitchEvent",
     "Termination",
+    "trajectory_clearance",
     "zeno_free",
 ]

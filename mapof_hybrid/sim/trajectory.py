@@ -202,10 +202,18 @@ class HybridTrajectory:
     def min_distance(self) -> tuple[tuple[float, float], ...]:
         """Per obstacle, ``(min_t ||xi(t) - zeta||, argmin t)`` over ``[0, t_end]``.
 
-        Sampled every 5 ms per segment, each local minimum refined by bounded Brent.
+        ``method="exact"``: the exact minimum of
+        :func:`mapof_hybrid.sim.clearance.trajectory_clearance` (certified bracketing on
+        the closed-form flow). ``method="solve_ivp"``: sampled every 5 ms per segment,
+        each local minimum refined by bounded Brent.
         """
         from scipy.optimize import minimize_scalar
 
+        if self.method == "exact":
+            from .clearance import trajectory_clearance  # clearance imports this module
+
+            c = trajectory_clearance(self)
+            return tuple(zip(c.per_obstacle, c.times, strict=True))
         out = []
         for zeta in self.scenario.zetas:
             best = (math.inf, 0.0)
