@@ -1,0 +1,231 @@
+"""Resumable JSONL result store: one header line, then one line per finished task.
+
+A study's results are appended to a JSON-lines file as they arrive::
+
+    {"mapof_hybrid_study": 1, "fingerprint": "<sha256>", "tasks": 40, "fn": "pkg.mod.fn"}
+    {"key": "k_eta=3.77 k_zeta=20", "result": {...}}
+    ...
+
+The header's fingerprint hashes the task function's name and the full task list, so a
+rerun with the same file resumes exactly that study, and a file that belongs to another
+study (other grid, other parameters, other function) is refused with an error instead of
+being silently mixed. Each batch of lines is flushed and ``fsync``-ed before the study
+moves on, so a kill (even SIGKILL) loses at most the tasks still running; the only
+damage a kill can do to the file is a last line without its newline, which
+:meth:`ResultStore.open` detects and cuts off. While a study writes to the file it holds
+an exclusive ``flock`` on it (POSIX), so two runs cannot interleave their lines.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from collections.abc import Callable, Iterable, Sequence
+from pathlib import Path
+from typing import IO, Any
+
+import numpy as np
+
+from ..errors import MapofError
+
+__all__ = ["FORMAT_VERSION", "ResultStore", "study_fingerprint", "to_json_value"]
+
+#: Version of the line format, written in the header.
+FORMAT_VERSION = 1
+
+
+def _default(obj: Any) -> Any:
+    """``json.dumps`` fallback for numpy scalars and arrays."""
+    if isinstance(obj, np.integer | np.bool_):
+        return obj.item()
+    if isinstance(obj, np.floating):
+        return float(obj)
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    raise TypeError(f"{type(obj).__name__} is not JSON-serialisable")
+
+
+def _dumps(obj: Any, **kw: Any) -> str:
+    return json.dumps(obj, default=_default, allow_nan=True, **kw)
+
+
+def to_json_value(obj: Any, what: str = "value") -> Any:
+    """``obj`` after a JSON round trip (tuples become lists, numpy scalars floats/ints).
+
+    Results are always returned in this form, whether they were just computed or read
+    back from a store, so a resumed study returns exactly what an uninterrupted one does.
+    ``inf`` and ``nan`` survive (Python's JSON extension).
+
+    Raises
+    ------
+    MapofError
+        ``obj`` is not JSON-serialisable (``what`` names it in the message).
+    """
+    try:
+        return json.loads(_dumps(obj))
+    except (TypeError, ValueError) as exc:
+        raise MapofError(f"{what} is not JSON-serialisable: {exc}") from None
+
+
+def fn_name(fn: Callable[..., Any]) -> str:
+    """``module.qualname`` of a task function."""
+    return f"{getattr(fn, '__module__', '?')}.{getattr(fn, '__qualname__', repr(fn))}"
+
+
+def study_fingerprint(fn: Callable[..., Any], tasks: Sequence[dict[str, Any]]) -> str:
+    """SHA-256 of the task function's name and the task list (order and content).
+
+    Raises
+    ------
+    MapofError
+        A task is not JSON-serialisable.
+    """
+    try:
+        text = _dumps({"fn": fn_name(fn), "tasks": list(tasks)}, sort_keys=True,
+                      separators=(",", ":"))
+    except (TypeError, ValueError) as exc:
+        raise MapofError(f"tasks must be JSON-serialisable dicts: {exc}") from None
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+class ResultStore:
+    """Append-only JSONL store of one study (see the module docstring for the format).
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.jsonl`` file; created (with its parent folders) if missing.
+    fingerprint : str
+        :func:`study_fingerprint` of the study.
+    keys : iterable of str
+        The study's task keys (a stored key outside them is an error).
+    fn : str
+        Name of the task function, for the header and the error messages.
+    """
+
+    def __init__(self, path: str | Path, fingerprint: str, keys: Iterable[str],
+                 fn: str = "?") -> None:
+        self.path = Path(path)
+        self.fingerprint = fingerprint
+        self.keys = frozenset(keys)
+        self.fn = fn
+        self._fh: IO[bytes] | None = None
+
+    # ------------------------------------------------------------------ reading
+    def _header(self) -> dict[str, Any]:
+        return {"mapof_hybrid_study": FORMAT_VERSION, "fingerprint": self.fingerprint,
+                "tasks": len(self.keys), "fn": self.fn}
+
+    def _parse(self, data: bytes) -> tuple[dict[str, Any], int]:
+        """Stored results and the byte length of the intact part of ``data``."""
+        end = data.rfind(b"\n") + 1  # a kill can only tear the last line
+        lines = data[:end].split(b"\n")[:-1]
+        if not lines:
+            return {}, 0
+        where = f"{self.path}"
+        try:
+            head = json.loads(lines[0])
+        except ValueError:
+            head = None
+        if not isinstance(head, dict) or "mapof_hybrid_study" not in head:
+            raise MapofError(f"{where} is not a mapof_hybrid study file (first line is not "
+                             "its header); choose another --out file")
+        if head.get("fingerprint") != self.fingerprint:
+            raise MapofError(
+                f"{where} holds the results of a different study (function "
+                f"{head.get('fn')}, {head.get('tasks')} tasks, fingerprint "
+                f"{str(head.get('fingerprint'))[:12]}...) than this one ({self.fn}, "
+                f"{len(self.keys)} tasks, {self.fingerprint[:12]}...): other tasks or "
+                "parameters; use another --out file, or delete it to start over")
+        done: dict[str, Any] = {}
+        for i, line in enumerate(lines[1:], start=2):
+            try:
+                rec = json.loads(line)
+                key, result = rec["key"], rec["result"]
+            except (ValueError, KeyError, TypeError):
+                raise MapofError(f"{where}, line {i}: not a result record "
+                                 f"({line[:60]!r}...); the file is damaged") from None
+            if key not in self.keys:
+                raise MapofError(f"{where}, line {i}: key {key!r} is not a task of this study")
+            if key in done:
+                raise MapofError(f"{where}, line {i}: key {key!r} stored twice; the file was "
+                                 "written by two runs at once")
+            done[key] = result
+        return done, end
+
+    def open(self) -> dict[str, Any]:
+        """Lock the file, drop a torn last line, return the results already stored.
+
+        Returns
+        -------
+        dict
+            key -> result for every task already in the file.
+
+        Raises
+        ------
+        MapofError
+            The file belongs to another study, is damaged, or another run holds it.
+        """
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        fh = open(self.path, "a+b")  # noqa: SIM115 - held open until close()
+        try:
+            _lock(fh, self.path)
+            fh.seek(0)
+            data = fh.read()
+            done, end = self._parse(data)
+            if end == 0 and data and not data.startswith(b'{"mapof_hybrid_study"'):
+                raise MapofError(f"{self.path} exists and is not a mapof_hybrid study file; "
+                                 "choose another --out file")
+            if end < len(data):  # torn last line of a killed run, or a torn header
+                fh.truncate(end)
+            if end == 0:
+                fh.truncate(0)
+                fh.write((_dumps(self._header()) + "\n").encode())
+                _sync(fh)
+        except BaseException:
+            fh.close()
+            raise
+        self._fh = fh
+        return done
+
+    # ------------------------------------------------------------------ writing
+    def write(self, records: Sequence[tuple[str, Any]]) -> None:
+        """Append ``(key, result)`` records, one line each, then flush and fsync once."""
+        if self._fh is None:
+            raise MapofError("ResultStore.write before open()")
+        if not records:
+            return
+        text = "".join(_dumps({"key": k, "result": r}) + "\n" for k, r in records)
+        self._fh.seek(0, os.SEEK_END)
+        self._fh.write(text.encode())
+        _sync(self._fh)
+
+    def close(self) -> None:
+        """Release the lock and close the file (idempotent)."""
+        if self._fh is not None:
+            self._fh.close()
+            self._fh = None
+
+    def __enter__(self) -> ResultStore:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def _sync(fh: IO[bytes]) -> None:
+    fh.flush()
+    os.fsync(fh.fileno())
+
+
+def _lock(fh: IO[bytes], path: Path) -> None:
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX: no lock
+        return
+    try:
+        fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        raise MapofError(f"{path} is in use by another running study; wait for it or use "
+                         "another --out file") from None
