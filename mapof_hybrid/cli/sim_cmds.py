@@ -7,6 +7,8 @@ from pathlib import Path
 from typing import Any
 
 from ._common import add_gain_arguments, fmt_num, gains_from_args, write_json
+from ._progress import add_quiet_argument, progress_bar
+from ._runtime import add_executor_arguments, executor_kwargs
 
 
 def _add_simulate(sub: Any) -> None:
@@ -85,54 +87,104 @@ def _add_validate(sub: Any) -> None:
     p.add_argument("--out-dir", metavar="DIR", default=None,
                    help="where each violating run is saved as a scenario JSON "
                    "(default: FILE_violations/ beside --json)")
+    p.add_argument("--chunk-runs", type=int, default=100, metavar="N",
+                   help="random: runs per task (100); each task draws from its own seed "
+                   "(SeedSequence.spawn), so N is part of the campaign, the workers are not")
+    add_executor_arguments(p, out_help="random: append each finished chunk of runs to this "
+                           "JSONL file; rerunning with the same file resumes")
+    add_quiet_argument(p)
 
 
-def _cmd_validate(args: argparse.Namespace) -> int:
-    from ..validate.campaigns import campaign, scenario_reports
-    from ..validate.checks import switch_records
-
-    certs = not args.no_certificates
-    if args.which == "random":
-        rep = campaign(args.runs, args.seed, n_gain_sets=args.gain_sets,
-                       horizon=40.0 if args.horizon is None else args.horizon,
-                       use_certificates=certs)
-    else:
-        rep = scenario_reports(args.which, horizon=60.0 if args.horizon is None
-                               else args.horizon, use_certificates=certs)
-    print(f"validate {args.which}: {len(rep.reports)} runs, {len(rep.checks)} checks")
+def _print_summary(summary: dict[str, Any]) -> None:
     hdr = f"{'check':32s}{'checks':>7s}{'fail':>6s}{'fail|prem':>10s}{'worst margin':>14s}  run"
     print(hdr)
-    for cid, d in rep.summary.items():
+    for cid, d in summary.items():
         print(f"{cid:32s}{d['checks']:7d}{d['violations']:6d}"
               f"{d['violations_premises_hold']:10d}{fmt_num(d['worst_margin'], 14)}"
               f"  {d['worst_run']}")
     print("fail|prem: failures with every premise of the result holding on the run")
-    if args.which != "random":
-        for r in rep.reports:
-            print(f"\n{r.name}: modes {[int(m) for m in r.run.modes]}, switches at "
-                  + ", ".join(f"{t:.3f}" for t in r.run.times[1:-1]) + " s")
-            print(f"  {'result':11s}{'label':9s}{'k':>3s}{'||z(t_k)||':>12s}{'bound':>13s}"
-                  f"{'margin':>13s}  premises")
-            for row in r.table():
-                if row["label"] in ("rho=0.1", "tight"):
-                    print(f"  {row['result']:11s}{row['label']:9s}{row['k']:3d}"
-                          f"{row['norm_z']:12.4f}{row['bound']:13.4f}{row['margin']:13.4f}"
-                          f"  {'ok' if not row['premises_failed'] else row['premises_failed'][0]}")
-    for n in rep.notes:
-        print(f"note: {n}")
+
+
+def _save_violations(args: argparse.Namespace, violations: Any) -> None:
     out_dir = args.out_dir
     if out_dir is None and args.json:
         out_dir = str(Path(args.json).with_suffix("")) + "_violations"
-    if rep.violations:
+    if violations:
         if out_dir is None:
-            print(f"{len(rep.violations)} runs with violations (pass --json or --out-dir "
+            print(f"{len(violations)} runs with violations (pass --json or --out-dir "
                   "to save them)")
         else:
-            for i, v in enumerate(rep.violations):
+            for i, v in enumerate(violations):
                 write_json(Path(out_dir) / f"violation_{i:04d}.json", v)
-            print(f"{len(rep.violations)} runs with violations saved in {out_dir}/")
+            print(f"{len(violations)} runs with violations saved in {out_dir}/")
+
+
+def _validate_random(args: argparse.Namespace) -> int:
+    """``validate random``: chunks of runs as tasks on the executor (resumable with --out)."""
+    from ..validate.campaign_tasks import report_of_record, run_campaign
+
+    kw = executor_kwargs(args)
+    horizon = 40.0 if args.horizon is None else args.horizon
+    certs = not args.no_certificates
+    with progress_bar(args, args.runs, "validate random") as advance:
+        rep = run_campaign(args.runs, args.seed, n_gain_sets=args.gain_sets, horizon=horizon,
+                           use_certificates=certs, chunk_runs=args.chunk_runs,
+                           progress=advance, **kw)
+    print(f"validate random: {rep.validated} runs, {rep.checks} checks "
+          f"(seed {args.seed}, {args.chunk_runs} runs per task)")
+    _print_summary(rep.summary)
+    for n in rep.notes:
+        print(f"note: {n}")
+    _save_violations(args, rep.violations)
     if args.json:
-        runs = [] if args.which == "random" else [
+        write_json(args.json, {"which": "random", "seed": args.seed, "runs": rep.runs,
+                               "validated": rep.validated, "n_checks": rep.checks,
+                               "chunk_runs": args.chunk_runs, "summary": rep.summary,
+                               "failed_checks": list(rep.failed_checks),
+                               "violations": list(rep.violations), "notes": list(rep.notes)})
+    if args.plot:
+        from ..report.plotting import plot_validation
+
+        # the first run with a failing prediction, re-run from its record
+        if rep.violations:
+            again = report_of_record(rep.violations[0], use_certificates=certs,
+                                     horizon=horizon)
+            if again.reports:
+                fig = plot_validation(again.reports[0])
+                Path(args.plot).parent.mkdir(parents=True, exist_ok=True)
+                fig.savefig(args.plot, dpi=120)
+                print(f"figure ({again.reports[0].name}) written to {args.plot}")
+        else:
+            print("no violating run to plot (--plot draws the first violating run)")
+    return 0
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from ..validate.campaigns import scenario_reports
+    from ..validate.checks import switch_records
+
+    if args.which == "random":
+        return _validate_random(args)
+    certs = not args.no_certificates
+    rep = scenario_reports(args.which, horizon=60.0 if args.horizon is None
+                           else args.horizon, use_certificates=certs)
+    print(f"validate {args.which}: {len(rep.reports)} runs, {len(rep.checks)} checks")
+    _print_summary(rep.summary)
+    for r in rep.reports:
+        print(f"\n{r.name}: modes {[int(m) for m in r.run.modes]}, switches at "
+              + ", ".join(f"{t:.3f}" for t in r.run.times[1:-1]) + " s")
+        print(f"  {'result':11s}{'label':9s}{'k':>3s}{'||z(t_k)||':>12s}{'bound':>13s}"
+              f"{'margin':>13s}  premises")
+        for row in r.table():
+            if row["label"] in ("rho=0.1", "tight"):
+                print(f"  {row['result']:11s}{row['label']:9s}{row['k']:3d}"
+                      f"{row['norm_z']:12.4f}{row['bound']:13.4f}{row['margin']:13.4f}"
+                      f"  {'ok' if not row['premises_failed'] else row['premises_failed'][0]}")
+    for n in rep.notes:
+        print(f"note: {n}")
+    _save_violations(args, rep.violations)
+    if args.json:
+        runs = [
             {"name": r.name, "modes": [int(m) for m in r.run.modes],
              "times": r.run.times, "instants": switch_records(r.run), "table": r.table(),
              "eq30_residuals": r.eq30} for r in rep.reports]

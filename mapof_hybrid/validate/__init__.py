@@ -2,11 +2,20 @@
 
 Per-run checks of Theorem 1, Corollary 1 and the certificates
 (:mod:`~mapof_hybrid.validate.checks`) and random campaigns over gains and scenarios
-(:mod:`~mapof_hybrid.validate.campaigns`). A study: it uses the engines.
+(:mod:`~mapof_hybrid.validate.campaigns`), the latter also as resumable chunks on an
+executor (:mod:`~mapof_hybrid.validate.campaign_tasks`). A study: it uses the engines.
 """
 
 from __future__ import annotations
 
+from .campaign_tasks import (
+    DistributedCampaign,
+    campaign_tasks,
+    merge_campaign,
+    report_of_record,
+    run_campaign,
+    run_campaign_task,
+)
 from .campaigns import (
     PASSAGE_TOL,
     PREMISE_IDS,
@@ -41,6 +50,12 @@ __all__ = [
     "bound_rows",
     "BoundRow",
     "campaign",
+    "campaign_tasks",
+    "DistributedCampaign",
+    "merge_campaign",
+    "report_of_record",
+    "run_campaign",
+    "run_campaign_task",
     "CampaignReport",
     "Check",
     "corollary1_rhs",

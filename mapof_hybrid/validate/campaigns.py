@@ -409,14 +409,15 @@ def _context(gains: Gains, geometry: Geometry, dwell: DwellTimes, T_t: float,
 def _run_cases(
     cases: Sequence[tuple[str, Scenario, Gains, dict[str, Any]]], *, geometry: Geometry,
     dwell: DwellTimes, T_t: float, horizon: float, use_certificates: bool,
-    time_limit: float | None,
+    time_limit: float | None, cache: dict[Gains, Any] | None = None,
 ) -> CampaignReport:
     from ..sim.exact import simulate
 
     reports: list[RunReport] = []
     checks: list[Check] = []
     viol: list[dict[str, Any]] = []
-    cache: dict[Gains, Any] = {}
+    # certificates per gain set; a caller may pass a longer-lived cache
+    cache = {} if cache is None else cache
     notes: list[str] = []
     for rname, sc, gains, extra in cases:
         consts, certs, cnotes = _context(gains, geometry, dwell, T_t, use_certificates, cache)
