@@ -490,6 +490,21 @@ def _first_root(
     return None
 
 
+def _grid(t_start: float, t_end: float, h0: float, n: int, lo: int, hi: int) -> Array:
+    """Points ``lo .. hi - 1`` of the scan grid ``t_start + i h0`` (``i < n``), ``t_n = t_end``.
+
+    Generated chunk by chunk, so the cost of a scan grows with the time actually
+    scanned (a search that stops at the first crossing never allocates the grid of a
+    long horizon), and anchored at ``t_start`` with the fixed step ``h0``, so the
+    points before ``t_end`` do not depend on ``t_end``: a run gives the same events
+    whatever horizon lies beyond them.
+    """
+    t = np.arange(lo, hi, dtype=float) * h0 + t_start
+    if hi == n + 1:
+        t[-1] = t_end
+    return t
+
+
 def first_crossing(
     arc: Arc,
     funcs: EventFunctions,
@@ -531,10 +546,9 @@ def first_crossing(
     if t_end <= t_start:
         return None
     n_steps = max(1, math.ceil((t_end - t_start) / h0 - 1e-9))
-    grid = np.linspace(t_start, t_end, n_steps + 1)
     sc = _Scan(arc, funcs)
     for lo in range(0, n_steps, chunk):
-        t = grid[lo : min(lo + chunk, n_steps) + 1]
+        t = _grid(t_start, t_end, h0, n_steps, lo, min(lo + chunk, n_steps) + 1)
         g, dg, M = sc.eval(t)
         if not np.all(np.isfinite(g)):
             raise SimulationError(
