@@ -25,9 +25,14 @@ every obstacle the circles ``r_m`` and ``r_d`` and the lines carrying the wedge 
 detection disks overlap the perpendicular bisector (change of nearest obstacle).
 :func:`mapof_hybrid.sim.flow.first_crossing` locates the first sign change on the exact
 flow (certified bracketing, then Brent to 1e-13 s). The zone after a crossing at
-``t_c`` is the zone at ``t_c + peek`` (1e-9 s) along the flow, so that rounding on the
-boundary cannot decide it; a crossing with no change of zone or active obstacle is
-not a switch. Dwell expiries (:func:`mapof_hybrid.model.supervisor.earliest_switch_time`)
+``t_c`` -- and at the start, and after every switch -- is the zone the applied flow
+enters: read on the exact arc at :func:`mapof_hybrid.sim.flow.leaving_time`, which is
+``t_c + peek`` (1e-9 s) unless the state sits on a boundary it leaves too slowly to be
+off it in floating point by then (a start at rest on ``r_d`` or ``r_m``), and then the
+first ``t_c + 2^i peek`` at which it is. Rounding on the boundary therefore cannot
+decide the zone. A start on a boundary whose flow enters another zone switches at
+``t = 0``; a crossing with no change of zone or active obstacle is not a switch.
+Dwell expiries (:func:`mapof_hybrid.model.supervisor.earliest_switch_time`)
 are time events.
 
 Termination: target reached (``|xi - eta|^2/tol_pos^2 + |xi'|^2/tol_vel^2 < 1``, an
@@ -64,7 +69,15 @@ from ..model.geometry import Reading, Zone, _reading, boundaries, virtual_goals,
 from ..model.modes import closed_loop_modes
 from ..model.params import DwellTimes, Gains, Geometry, Mode, Scenario, check_scenario
 from ..model.supervisor import Rules, _rules, earliest_switch_time, initial_state, step
-from .flow import Arc, EventFunctions, ModeFlow, first_crossing, flow_from_affine, mode_flow
+from .flow import (
+    Arc,
+    EventFunctions,
+    ModeFlow,
+    first_crossing,
+    flow_from_affine,
+    leaving_time,
+    mode_flow,
+)
 from .trajectory import HybridTrajectory, Segment, SwitchEvent, Termination
 
 __all__ = [
@@ -90,6 +103,7 @@ class _Problem:
     funcs: EventFunctions
     goals: tuple[tuple[Array, Array], ...]
     flows: dict[tuple[int, int], ModeFlow]
+    scale: float  # size of the scene, m (rounding of positions is eps * scale)
 
     @property
     def target_index(self) -> int:
@@ -134,8 +148,10 @@ def _problem(
                 rows.append((0.0, zero, n, 0.0, float(n @ (zetas[i] + zetas[j]) / 2),
                              f"bisector {i}|{j}"))
     rows.append((1.0 / tol_pos**2, eta, zero, 1.0 / tol_vel**2, 1.0, "target"))
+    scale = max([1.0, float(np.max(np.abs(eta)))]
+                + [float(np.max(np.abs(z))) + geometry.r_d for z in zetas])
     return _Problem(scenario, gains, geometry, reading, EventFunctions.build(rows),
-                    tuple(goals), flows)
+                    tuple(goals), flows, scale)
 
 
 def _check_positive(name: str, value: float) -> float:
@@ -176,6 +192,11 @@ class _ExactDriver:
         assert self.arc is not None
         xi, v = self.arc.state(t)
         return xi[0], v[0]
+
+    def local_arc(self, t: float) -> Arc:
+        """The exact flow applied from ``t`` on (the current arc)."""
+        assert self.arc is not None
+        return self.arc
 
 
 @dataclass(frozen=True, eq=False)
@@ -268,6 +289,16 @@ class _IvpDriver:
         xi, v = self.piece[1].state(t)
         return xi[0], v[0]
 
+    def local_arc(self, t: float) -> Arc:
+        """The closed-form flow of the current mode from the state at ``t``.
+
+        Only used to decide which zone the state enters at ``t``
+        (:func:`mapof_hybrid.sim.flow.leaving_time`); the baseline itself keeps
+        integrating Eq. (12) with DOP853.
+        """
+        xi, v = self.state_at(t)
+        return Arc(self.prob.flow(self.mode, self.obs), t, xi, v)
+
 
 # --------------------------------------------------------------------------- the run loop
 @dataclass
@@ -282,7 +313,13 @@ class _Book:
     t_good: float = 0.0  # last instant up to which the flow is known to be valid
 
     def zone(self, t: float, zone: Zone, act: int) -> None:
-        """Record ``sigma_s`` at ``t`` if it (or the active obstacle) changed."""
+        """Record ``sigma_s`` from ``t`` on if it (or the active obstacle) changed.
+
+        A second record at the same instant (the zone the flow enters from a
+        boundary point, or after a switch) replaces the first.
+        """
+        if self.zones and self.zones[-1][0] == t:
+            self.zones.pop()
         if not self.zones or self.zones[-1][1:] != (zone, act):
             self.zones.append((t, zone, act))
 
@@ -297,6 +334,22 @@ class _Book:
         ):
             return "zeno"
         return None
+
+
+def _zone_after(
+    prob: _Problem, drv: _ExactDriver | _IvpDriver, t: float, peek: float
+) -> tuple[Zone, int, float]:
+    """Zone and active obstacle the applied flow enters at ``t``, and when it is read.
+
+    Read on the exact arc at :func:`mapof_hybrid.sim.flow.leaving_time`: ``t + peek``
+    unless the state sits on a boundary it leaves too slowly to have moved off it in
+    floating point by then (a start at rest on a circle), in which case the first
+    ``t + 2^i peek`` at which it has.
+    """
+    arc = drv.local_arc(t)
+    t_read = leaving_time(arc, prob.funcs, t, peek, scale=prob.scale)
+    zone, act = prob.zone(arc.state(t_read)[0][0])
+    return zone, act, t_read
 
 
 def _run(
@@ -321,8 +374,30 @@ def _run(
     if g0[0, prob.target_index] < 0:
         drv.close(0.0)
         return Termination.TARGET_REACHED, "starts within the target tolerance", 0.0, 0
-    scan_from, crossings = 0.0, 0
+    # the zone the flow enters from the start: on a boundary (a start at rest on r_d
+    # or r_m) it differs from the zone of the start point itself
+    t, crossings = 0.0, 0
+    zone, act, scan_from = _zone_after(prob, drv, t, peek)
+    book.zone(t, zone, act)
+    new = step(sup, zone, t, dwell, rules)
     while True:
+        if new is not sup:
+            if t > 0.0:
+                xi, v = drv.state_at(t)
+            if not (np.all(np.isfinite(xi)) and np.all(np.isfinite(v))):
+                drv.close(t)
+                return Termination.ERROR, f"non-finite state at t = {t:.6g} s", t, crossings
+            while new is not sup:  # a cascade of switches at the same instant is possible
+                old, sup = sup.mode, new
+                reason = book.record(t, old, sup.mode, zone, act)
+                drv.start(sup.mode, act, t, xi, v)
+                if reason is not None:
+                    drv.close(t)
+                    return (Termination(reason), f"{reason}: {len(book.events)} switches, "
+                            f"last at t = {t:.9g} s", t, crossings)
+                zone, act, scan_from = _zone_after(prob, drv, t, peek)
+                book.zone(t, zone, act)
+                new = step(sup, zone, t, dwell, rules)
         t_limit, timed = horizon, False
         if int(zone) != int(sup.mode):
             te = earliest_switch_time(sup, zone, dwell, rules)
@@ -350,28 +425,9 @@ def _run(
                 drv.close(t)
                 return (Termination.ERROR, f"more than {max_crossings} boundary crossings",
                         t, crossings)
-            zone, act = prob.zone(drv.state_at(t + peek)[0])
+            zone, act, scan_from = _zone_after(prob, drv, t, peek)
             book.zone(t, zone, act)
             new = step(sup, zone, t, dwell, rules)
-            if new is sup:
-                scan_from = t + peek
-                continue
-        xi, v = drv.state_at(t)
-        if not (np.all(np.isfinite(xi)) and np.all(np.isfinite(v))):
-            drv.close(t)
-            return Termination.ERROR, f"non-finite state at t = {t:.6g} s", t, crossings
-        while new is not sup:  # a cascade of switches at the same instant is possible
-            old, sup = sup.mode, new
-            reason = book.record(t, old, sup.mode, zone, act)
-            drv.start(sup.mode, act, t, xi, v)
-            if reason is not None:
-                drv.close(t)
-                return (Termination(reason), f"{reason}: {len(book.events)} switches, last "
-                        f"at t = {t:.9g} s", t, crossings)
-            zone, act = prob.zone(drv.state_at(t + peek)[0])
-            book.zone(t, zone, act)
-            new = step(sup, zone, t, dwell, rules)
-        scan_from = t + peek
 
 
 def simulate(
@@ -424,8 +480,10 @@ def simulate(
     allow_close_obstacles : bool
         Passed to :func:`mapof_hybrid.model.params.check_scenario`.
     peek : float, default 1e-9
-        After a crossing at ``t_c`` the zone is read at ``t_c + peek`` s; crossings
-        closer together than ``peek`` count as one.
+        After a crossing at ``t_c`` (and at the start, and after a switch) the zone is
+        read at ``t_c + peek`` s, or later if the state has not moved off the
+        boundary by then (:func:`mapof_hybrid.sim.flow.leaving_time`); crossings
+        closer together than that count as one.
     rtol : float, default 1e-12
         ``rtol`` and ``atol`` of the ``solve_ivp`` baseline.
 

@@ -65,6 +65,7 @@ __all__ = [
     "ModeFlow",
     "first_crossing",
     "flow_from_affine",
+    "leaving_time",
     "mode_flow",
 ]
 
@@ -566,3 +567,80 @@ def first_crossing(
             if roots:
                 return min(roots)
     return None
+
+
+#: Distance (in units of ``eps * scale``) the state must be off a boundary it sits on
+#: before its side of that boundary is read: 2^10 ulps, far above the few ulps of
+#: rounding in the zone tests of :mod:`mapof_hybrid.model.geometry`.
+RESOLUTION_ULPS = 1024.0
+
+
+def leaving_time(
+    arc: Arc,
+    funcs: EventFunctions,
+    t: float,
+    peek: float,
+    *,
+    scale: float = 1.0,
+    h_max: float = 1e-3,
+) -> float:
+    """The time after ``t`` at which to read the zone the arc enters at ``t``.
+
+    The zone of Eq. (10) is decided from positions. On a boundary (a start at rest
+    on a circle, the instant of a crossing) the position at ``t + peek`` may not
+    have moved in floating point, and the zone read there is that of the boundary
+    point, not the one the flow enters. This returns ``t + h`` with ``h`` the
+    first of ``peek, 2 peek, 4 peek, ... <= h_max`` at which the exact arc is
+    more than ``delta = RESOLUTION_ULPS * eps * max(scale, |xi(t)|)`` (distance,
+    m) away from every zone boundary it is within ``delta`` of at ``t``: the
+    side it leaves to is then decided by the flow, not by rounding. Boundaries
+    the arc stays within ``delta`` of up to ``h_max`` (motion *along* a line) are
+    not waited for; the zone rule's convention on the line decides.
+
+    Parameters
+    ----------
+    arc : Arc
+        The flow applied from ``t`` on.
+    funcs : EventFunctions
+        Event functions; those with a velocity term (the target test) are not
+        zone boundaries and are ignored.
+    t : float
+        Instant of the crossing or switch, s.
+    peek : float
+        Shortest wait, s (``simulate``'s ``peek``); a transversal crossing at
+        normal speed above ``delta / peek`` is resolved at ``t + peek``, as before.
+    scale : float, default 1
+        Size of the scene (m): positions carry rounding ``eps * scale``.
+    h_max : float, default 1e-3
+        Longest wait, s.
+
+    Returns
+    -------
+    float
+        ``t + h``, the time at which to read the zone; the scan for the next
+        crossing resumes there (crossings closer together than ``h`` count as one).
+    """
+    zone_rows = funcs.w_v == 0.0
+    if not zone_rows.any():
+        return t + peek
+
+    def distances(ts: Array) -> tuple[Array, Array]:
+        # distance to each boundary to first order: |g| / |grad g|, grad = 2 w_p (xi - c) + n
+        xi, v = arc.state(ts)
+        g, _ = funcs.values(xi, v)
+        grad = (2.0 * funcs.w_p[None, :, None] * (xi[:, None, :] - funcs.c[None, :, :])
+                + funcs.n[None, :, :])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            dist = np.abs(g) / np.hypot(grad[..., 0], grad[..., 1])
+        return np.where(np.isnan(dist), np.inf, dist)[:, zone_rows], xi
+
+    d, xi = distances(np.array([t, t + peek]))
+    delta = RESOLUTION_ULPS * np.finfo(float).eps * max(scale, float(np.max(np.abs(xi[0]))))
+    on = d[0] < delta
+    if not on.any() or bool(np.all(d[1, on] >= delta)):  # the usual case: resolved at once
+        return t + peek
+    n_grid = max(1, math.ceil(math.log2(max(h_max / peek, 1.0)))) + 1
+    ts = t + np.minimum(peek * 2.0 ** np.arange(n_grid), max(h_max, peek))
+    off = distances(ts)[0][:, on] >= delta  # (n_grid, K_on)
+    first = np.where(off.any(axis=0), np.argmax(off, axis=0), 0)
+    return float(ts[int(first.max())])
