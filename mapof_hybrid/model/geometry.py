@@ -43,7 +43,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import GeometryError, ParameterError
-from .params import Geometry
+from .params import Geometry, as_point, as_points, as_real_array
 
 __all__ = [
     "Boundaries",
@@ -99,10 +99,7 @@ def _printed(reading: Reading | str) -> bool:
 
 
 def _pt(name: str, p: ArrayLike) -> Array:
-    a = np.asarray(p, dtype=float)
-    if a.shape != (2,) or not np.all(np.isfinite(a)):
-        raise ParameterError(f"{name} must be a finite point of shape (2,), got {p!r}")
-    return a
+    return as_point(name, p)
 
 
 def rotation(phi: float) -> Array:
@@ -339,7 +336,7 @@ def zones(
     """
     rd = _reading(reading)
     z, e = _pt("zeta", zeta), _pt("eta", eta)
-    pts = np.asarray(xi, dtype=float)
+    pts = as_real_array("xi", xi)
     single = pts.ndim == 1
     pts = np.atleast_2d(pts)
     if pts.shape[-1] != 2 or pts.ndim != 2:
@@ -430,8 +427,8 @@ def zones_multi(
     obstacle : (N,) ndarray of int
         Index of the active obstacle, -1 where none.
     """
-    pts = np.atleast_2d(np.asarray(xi, dtype=float))
-    obs = np.asarray(zetas, dtype=float).reshape(-1, 2)
+    pts = np.atleast_2d(as_real_array("xi", xi))
+    obs = as_points("zetas", zetas)
     act = active_obstacle(pts, obs, geometry.r_d)
     out = np.ones(len(pts), dtype=np.int64)
     for j in np.unique(act[act >= 0]):

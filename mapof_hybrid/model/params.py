@@ -28,6 +28,9 @@ __all__ = [
     "Geometry",
     "Mode",
     "Scenario",
+    "as_point",
+    "as_points",
+    "as_real_array",
     "check_scenario",
 ]
 
@@ -71,12 +74,65 @@ def _nonnegative(name: str, value: float) -> float:
     return _real(name, value, strict=False)
 
 
-def _point(name: str, value: Iterable[float]) -> tuple[float, float]:
-    arr = np.asarray(value, dtype=float)
+def _show(value: object, limit: int = 80) -> str:
+    r = repr(value)
+    return r if len(r) <= limit else r[: limit - 3] + "..."
+
+
+def as_real_array(name: str, value: object) -> NDArray[np.float64]:
+    """``value`` as a float array, refusing what is not an array of real numbers.
+
+    Strings, bytes, complex numbers, booleans, ``None`` and ragged nested lists raise
+    :class:`ParameterError` (``numpy.asarray(..., dtype=float)`` would parse ``"1"``,
+    and fail on the others with TypeError or a shape message). Shape and
+    finiteness are the caller's business.
+    """
+    if isinstance(value, str | bytes):
+        raise ParameterError(f"{name} must be numbers, got the string {_show(value)}")
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError):
+        raise ParameterError(
+            f"{name} must be a (nested) list of real numbers of one shape, got "
+            f"{_show(value)}"
+        ) from None
+    if arr.dtype.kind not in "iuf":
+        what = {"c": "complex numbers", "b": "booleans", "U": "strings", "S": "bytes",
+                "O": "a ragged or non-numeric list"}.get(arr.dtype.kind, f"dtype {arr.dtype}")
+        raise ParameterError(f"{name} must be real numbers, got {what}: {_show(value)}")
+    return np.asarray(arr, dtype=float)
+
+
+def as_point(name: str, value: object) -> NDArray[np.float64]:
+    """``value`` as a finite point of shape (2,) (m), or :class:`ParameterError`.
+
+    Examples
+    --------
+    >>> as_point("start", [1, 2.5]).tolist()
+    [1.0, 2.5]
+    """
+    arr = as_real_array(name, value)
     if arr.shape != (2,):
         raise ParameterError(f"{name} must be a point of shape (2,), got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise ParameterError(f"{name} must be finite, got {arr.tolist()!r}")
+    return arr
+
+
+def as_points(name: str, value: object) -> NDArray[np.float64]:
+    """``value`` as finite points of shape (M, 2), ``M >= 0`` (an empty list is (0, 2))."""
+    arr = as_real_array(name, value)
+    if arr.size == 0:
+        arr = arr.reshape(0, 2)
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise ParameterError(f"{name} must have shape (M, 2), got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ParameterError(f"{name} must be finite, got {_show(arr.tolist())}")
+    return arr
+
+
+def _point(name: str, value: Iterable[float]) -> tuple[float, float]:
+    arr = as_point(name, value)
     return (float(arr[0]), float(arr[1]))
 
 
@@ -226,15 +282,7 @@ class Scenario:
         object.__setattr__(
             self, "start_velocity", _point("start_velocity", self.start_velocity)
         )
-        obs = np.asarray(self.obstacles, dtype=float)
-        if obs.size == 0:
-            obs = obs.reshape(0, 2)
-        if obs.ndim != 2 or obs.shape[1] != 2:
-            raise ParameterError(
-                f"obstacles must have shape (M, 2), got shape {obs.shape}"
-            )
-        if not np.all(np.isfinite(obs)):
-            raise ParameterError(f"obstacles must be finite, got {obs.tolist()!r}")
+        obs = as_points("obstacles", self.obstacles)
         object.__setattr__(
             self, "obstacles", tuple((float(x), float(y)) for x, y in obs)
         )
@@ -300,16 +348,17 @@ def check_scenario(
         d_t = float(np.hypot(*(eta - zeta)))
         if d_t < geometry.r_d:
             raise ParameterError(
-                f"target {scenario.target} is {d_t:.6g} m from obstacle {j} at "
+                f"target {scenario.target} is {d_t!r} m from obstacle {j} at "
                 f"{tuple(zeta.tolist())}; Section II assumes ||eta - zeta|| >= r_d = "
-                f"{geometry.r_d:g} m"
+                f"{geometry.r_d!r} m"
             )
         d_s = float(np.hypot(*(scenario.xi0 - zeta)))
         if d_s < geometry.r_m:
             raise ParameterError(
-                f"start {scenario.start} is {d_s:.6g} m from obstacle {j} at "
+                f"start {scenario.start} is {d_s!r} m from obstacle {j} at "
                 f"{tuple(zeta.tolist())}, inside the security radius r_m = "
-                f"{geometry.r_m:g} m; the start must satisfy ||xi0 - zeta|| >= r_m"
+                f"{geometry.r_m!r} m by {geometry.r_m - d_s:.3g} m; the start must "
+                "satisfy ||xi0 - zeta|| >= r_m"
             )
     if not allow_close_obstacles:
         for i in range(len(zetas)):
@@ -317,7 +366,7 @@ def check_scenario(
                 d = float(np.hypot(*(zetas[i] - zetas[j])))
                 if d < geometry.r_d:
                     raise ParameterError(
-                        f"obstacles {i} and {j} are {d:.6g} m apart; Section II assumes "
-                        f"at least r_d = {geometry.r_d:g} m. Pass allow_close_obstacles=True "
+                        f"obstacles {i} and {j} are {d!r} m apart; Section II assumes "
+                        f"at least r_d = {geometry.r_d!r} m. Pass allow_close_obstacles=True "
                         f"or merge them (geometry.merge_close_obstacles, Section IV-D)"
                     )
