@@ -24,6 +24,7 @@ from ..errors import ParameterError
 
 __all__ = [
     "DwellTimes",
+    "GAIN_RANGE",
     "Gains",
     "Geometry",
     "Mode",
@@ -136,6 +137,16 @@ def _point(name: str, value: Iterable[float]) -> tuple[float, float]:
     return (float(arr[0]), float(arr[1]))
 
 
+#: Supported range of every gain (s^-2 for k_eta, k_zeta, k_g; s^-1 for k_d); see
+#: docs/limits.md. Inside it the slow eigenvalue ``-k/k_d`` of a stable block
+#: (Eq. 17) is at least 1e-8 s^-1, far above the LAPACK error ``eps * ||A||`` (at
+#: most 2e-12 s^-1), so Hurwitz flags, bounds and dwell times are decided by the
+#: gains and not by rounding. Far outside it they are not (``k_d = 1e308`` gave
+#: eigenvalues ``-inf`` and ``+0``), and squares of the gains in Eq. (21)-(28)
+#: overflow.
+GAIN_RANGE: tuple[float, float] = (1e-4, 1e4)
+
+
 @dataclass(frozen=True)
 class Gains:
     """Controller gains of Eq. (8) and (12).
@@ -154,7 +165,8 @@ class Gains:
     Raises
     ------
     ParameterError
-        If a gain is not a finite positive number (the paper requires all > 0).
+        If a gain is not a finite positive number (the paper requires all > 0),
+        or lies outside the supported range :data:`GAIN_RANGE` ``[1e-4, 1e4]``.
 
     Examples
     --------
@@ -168,8 +180,16 @@ class Gains:
     k_g: float
 
     def __post_init__(self) -> None:
+        lo, hi = GAIN_RANGE
         for name in ("k_eta", "k_zeta", "k_d", "k_g"):
-            object.__setattr__(self, name, _positive(name, getattr(self, name)))
+            v = _positive(name, getattr(self, name))
+            if not lo <= v <= hi:
+                raise ParameterError(
+                    f"{name} = {v!r} is outside the supported range [{lo:g}, {hi:g}] of "
+                    "the gains: beyond it eigenvalues, bounds and dwell times are decided "
+                    "by floating-point rounding (docs/limits.md)"
+                )
+            object.__setattr__(self, name, v)
 
 
 @dataclass(frozen=True)

@@ -2,15 +2,18 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
+import mpmath
 import numpy as np
 import pytest
 
 from mapof_hybrid.errors import ParameterError
 from mapof_hybrid.model import paper
 from mapof_hybrid.model.geometry import zone_of, zones, zones_multi
-from mapof_hybrid.model.params import Scenario, check_scenario
+from mapof_hybrid.model.modes import is_hurwitz, mode_matrices
+from mapof_hybrid.model.params import GAIN_RANGE, Gains, Scenario, check_scenario
 
 BAD_POINTS = [
     "ab",  # a string
@@ -60,6 +63,39 @@ def test_zone_functions_reject_non_points(bad: object) -> None:
             zones([bad], (6.0, 0.0), (18.0, 0.0), g)
     with pytest.raises(ParameterError):
         zones_multi([(0.0, 0.0)], [bad], (18.0, 0.0), g)
+
+
+@pytest.mark.parametrize("bad", [1e308, 5e-324, 1e-5, 1e5, 2e4])
+@pytest.mark.parametrize("field", ["k_eta", "k_zeta", "k_d", "k_g"])
+def test_gains_outside_the_supported_range(field: str, bad: float) -> None:
+    kw = dict(k_eta=1.0, k_zeta=1.0, k_d=1.0, k_g=1.0)
+    kw[field] = bad
+    with pytest.raises(ParameterError, match=rf"{field} = .*supported range \[0.0001, 10000\]"):
+        Gains(**kw)
+
+
+def _mp_eigs(s: float, k_d: float) -> list[complex]:
+    """Roots of lambda^2 + k_d lambda + s (the block of Eq. 17), 50 digits."""
+    mpmath.mp.dps = 50
+    r = mpmath.polyroots([1, mpmath.mpf(k_d), mpmath.mpf(s)], maxsteps=200, extraprec=200)
+    return [complex(z) for z in r]
+
+
+def test_modes_hurwitz_over_the_whole_supported_range() -> None:
+    lo, hi = GAIN_RANGE
+    for k_eta, k_zeta, k_d, k_g in itertools.product([lo, 1.0, hi], repeat=4):
+        g = Gains(k_eta, k_zeta, k_d, k_g)
+        As = mode_matrices(g)
+        flags = [is_hurwitz(As[m]) for m in sorted(As)]
+        assert flags == [True, True, True, False], (g, flags)
+        for m, s in ((1, k_eta), (2, k_g), (4, -k_zeta)):
+            got = sorted(np.linalg.eigvals(As[list(sorted(As))[m - 1]]), key=lambda z: z.real)
+            ref = sorted(_mp_eigs(s, k_d), key=lambda z: z.real)
+            # LAPACK's error is ~eps ||A|| <= 2.3e-12; the slowest eigenvalue in the range is
+            # -1e-8, so every eigenvalue, the one that decides Hurwitz included, is right to
+            # 1e-3 relative (sign certain with a margin of ~4000)
+            for want in ref:
+                assert min(abs(z - want) for z in got) <= 1e-3 * abs(want), (g, m, want)
 
 
 def test_start_just_inside_r_m_names_enough_digits() -> None:
