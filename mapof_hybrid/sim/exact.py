@@ -81,6 +81,7 @@ from .flow import (
 from .trajectory import HybridTrajectory, Segment, SwitchEvent, Termination
 
 __all__ = [
+    "OPTION_RANGES",
     "HybridTrajectory",
     "Segment",
     "SwitchEvent",
@@ -155,12 +156,41 @@ def _problem(
 
 
 def _check_positive(name: str, value: float) -> float:
+    if isinstance(value, str | bytes | bool):
+        raise ParameterError(f"{name} must be a real number, got {value!r}")
     try:
         v = float(value)
     except (TypeError, ValueError):
         raise ParameterError(f"{name} must be a real number, got {value!r}") from None
     if not (math.isfinite(v) and v > 0):
         raise ParameterError(f"{name} must be finite and > 0, got {value!r}")
+    return v
+
+
+#: Supported ranges of the options of :func:`simulate` (value range, unit, reason);
+#: docs/limits.md explains them.
+OPTION_RANGES: dict[str, tuple[float, float, str, str]] = {
+    "horizon": (1e-9, 1e12, "s", "beyond 1e12 s the time grid resolves only 2.2e-16 t "
+                "(1.2e-4 s at 1e12 s), no longer small against dwell times"),
+    "tol_pos": (1e-9, 1e9, "m", "the target test weighs |xi - eta|^2 / tol_pos^2: below "
+                "1e-9 m that weight overflows or the test falls under the rounding of "
+                "positions (2.2e-16 |xi|)"),
+    "tol_vel": (1e-9, 1e9, "m/s", "the target test weighs |xi'|^2 / tol_vel^2: below "
+                "1e-9 m/s that weight overflows or the test falls under rounding"),
+    "peek": (1e-12, 1e-4, "s", "the zone after a crossing is read at least peek later; "
+             "below 1e-12 s t + peek does not move t, above 1e-4 s crossings closer "
+             "together than peek are merged"),
+    "rtol": (1e-13, 1e-2, "", "DOP853 cannot honour rtol below ~100 eps"),
+}
+
+
+def _check_option(name: str, value: float) -> float:
+    v = _check_positive(name, value)
+    lo, hi, unit, why = OPTION_RANGES[name]
+    if not lo <= v <= hi:
+        raise ParameterError(
+            f"{name} = {v!r} is outside the supported range [{lo:g}, {hi:g}] {unit}: {why}"
+        )
     return v
 
 
@@ -495,8 +525,10 @@ def simulate(
     ------
     ParameterError
         Bad scenario (start inside a security radius, target within ``r_d`` of an
-        obstacle, ...), ``horizon <= 0``, non-finite or non-positive tolerances,
-        unknown method, reading or rules.
+        obstacle, ...), an option outside its supported range (:data:`OPTION_RANGES`:
+        ``horizon`` in [1e-9, 1e12] s, ``tol_pos``, ``tol_vel`` in [1e-9, 1e9],
+        ``peek`` in [1e-12, 1e-4] s, ``rtol`` in [1e-13, 1e-2]), unknown method,
+        reading or rules.
 
     Examples
     --------
@@ -508,11 +540,11 @@ def simulate(
     rd, rl = _reading(reading), _rules(rules)
     if method not in ("exact", "solve_ivp"):
         raise ParameterError(f"method must be 'exact' or 'solve_ivp', got {method!r}")
-    horizon = _check_positive("horizon", horizon)
-    tol_pos = _check_positive("tol_pos", tol_pos)
-    tol_vel = _check_positive("tol_vel", tol_vel)
-    peek = _check_positive("peek", peek)
-    rtol = _check_positive("rtol", rtol)
+    horizon = _check_option("horizon", horizon)
+    tol_pos = _check_option("tol_pos", tol_pos)
+    tol_vel = _check_option("tol_vel", tol_vel)
+    peek = _check_option("peek", peek)
+    rtol = _check_option("rtol", rtol)
     zeno_window = _check_positive("zeno_window", zeno_window)
     for name, val in (("zeno_switches", zeno_switches), ("max_switches", max_switches)):
         if not isinstance(val, int | np.integer) or val < 2:
