@@ -334,6 +334,16 @@ def transient_bound(A: ArrayLike, c: float) -> TransientBound:
             return TransientBound(math.inf, c_, "exact", None, "1x1: c below the eigenvalue")
         return TransientBound(0.0, c_, "exact", 0.0, "1x1: e^{(lam - c) t} <= 1")
     if A_.shape == (2, 2):
+        # a(A, c) = a(A / s, c / s) and t*(A, c) = t*(A / s, c / s) / s: far from 1 the
+        # closed form works on the matrix scaled by a power of two (exact), since its
+        # squares and products of four entries over- or underflow (entries near 1e86)
+        big = max(float(np.max(np.abs(A_))), abs(c_))
+        if big > 2.0**60 or 0.0 < big < 2.0**-20:
+            s = 2.0 ** math.frexp(big)[1]
+            tb = _exact_2x2(A_ / s, c_ / s)
+            t_star = None if tb.t_star is None else tb.t_star / s
+            return TransientBound(tb.a, c_, tb.method, t_star,
+                                  tb.note + f" (computed on A / {s:.3g})")
         return _exact_2x2(A_, c_)
     return _numeric(A_, c_)
 
