@@ -15,11 +15,13 @@ Briat (2015) for the clock-dependent conditions.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
+from ..errors import ParameterError
 from ..model import paper
-from ..model.params import Gains, Geometry
+from ..model.params import Gains, Geometry, Mode
 
 __all__ = ["DwellComparison", "compare_dwell_times"]
 
@@ -70,6 +72,37 @@ class DwellComparison:
         }
 
 
+#: Largest exponent kept by the certificates: ``e^{A_4 T_t}`` has norm up to
+#: ``e^{a + alpha^+ T_t}``; beyond ~709 it overflows, and the margin leaves room for ``a``.
+_MAX_EXPONENT = 600.0
+
+
+def _time(name: str, value: float) -> float:
+    if isinstance(value, str | bytes | bool):
+        raise ParameterError(f"{name} must be a time in s, got {value!r}")
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be a time in s, got {value!r}") from None
+    if not (math.isfinite(v) and v > 0.0):
+        raise ParameterError(f"{name} must be a finite time > 0 s, got {value!r}")
+    return v
+
+
+def _check_growth(gains: Gains, T_t: float) -> None:
+    """Refuse a ``T_t`` for which ``e^{A_4 T_t}`` (Eq. 22) is not a finite float."""
+    from ..bounds.expbounds import spectral_abscissa
+    from ..model.modes import block_matrix
+
+    growth = spectral_abscissa(block_matrix(gains, Mode.REPULSION))
+    if growth * T_t > _MAX_EXPONENT:
+        raise ParameterError(
+            f"T_t = {T_t!r} s is too long for these gains: mode 4 grows like "
+            f"e^{{{growth:.4g} t}} (Eq. 22), so e^(A_4 T_t) overflows floating point; "
+            f"T_t must be <= {_MAX_EXPONENT / growth:.4g} s"
+        )
+
+
 def compare_dwell_times(
     gains: Gains,
     geometry: Geometry | None = None,
@@ -115,8 +148,9 @@ def compare_dwell_times(
     from ..model.modes import block_matrix
 
     geometry = paper.GEOMETRY if geometry is None else geometry
-    T_t = paper.T_T if T_t is None else T_t
-    T_D1_used = paper.DWELL.T_D1 if T_D1 is None else T_D1
+    T_t = paper.T_T if T_t is None else _time("T_t", T_t)
+    T_D1_used = paper.DWELL.T_D1 if T_D1 is None else _time("T_D1", T_D1)
+    _check_growth(gains, T_t)
     rho = paper.RHO if rho is None else rho
     mu = paper.MU_MIN if mu is None else mu
     rep = dwell_report(gains, geometry, rho, mu, T_t=T_t).by_label
