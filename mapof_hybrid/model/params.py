@@ -28,6 +28,7 @@ __all__ = [
     "Gains",
     "Geometry",
     "Mode",
+    "RADIUS_RANGE",
     "Scenario",
     "as_point",
     "as_points",
@@ -192,6 +193,12 @@ class Gains:
             object.__setattr__(self, name, v)
 
 
+#: Supported range of the radii r_m, r_d and goal_offset, m (docs/limits.md): the
+#: event functions use their squares, and a detection disk of 1e308 m (accepted
+#: before) overflows them.
+RADIUS_RANGE: tuple[float, float] = (1e-3, 1e5)
+
+
 @dataclass(frozen=True)
 class Geometry:
     """Radii of the partition (Section II, III-A, V).
@@ -210,8 +217,8 @@ class Geometry:
     Raises
     ------
     ParameterError
-        Non-finite or non-positive radius, ``r_d <= r_m``, or
-        ``goal_offset <= r_m``.
+        Non-finite or non-positive radius, a radius outside :data:`RADIUS_RANGE`
+        ``[1e-3, 1e5]`` m, ``r_d <= r_m``, or ``goal_offset <= r_m``.
     """
 
     r_m: float
@@ -219,8 +226,15 @@ class Geometry:
     goal_offset: float
 
     def __post_init__(self) -> None:
+        lo, hi = RADIUS_RANGE
         for name in ("r_m", "r_d", "goal_offset"):
-            object.__setattr__(self, name, _positive(name, getattr(self, name)))
+            v = _positive(name, getattr(self, name))
+            if not lo <= v <= hi:
+                raise ParameterError(
+                    f"{name} = {v!r} m is outside the supported range [{lo:g}, {hi:g}] m "
+                    "of the radii (docs/limits.md)"
+                )
+            object.__setattr__(self, name, v)
         if self.r_d <= self.r_m:
             raise ParameterError(
                 f"r_d must be greater than r_m (Section III-A), got r_d={self.r_d!r} "

@@ -13,7 +13,7 @@ from mapof_hybrid.errors import ParameterError
 from mapof_hybrid.model import paper
 from mapof_hybrid.model.geometry import zone_of, zones, zones_multi
 from mapof_hybrid.model.modes import is_hurwitz, mode_matrices
-from mapof_hybrid.model.params import GAIN_RANGE, Gains, Scenario, check_scenario
+from mapof_hybrid.model.params import GAIN_RANGE, Gains, Geometry, Scenario, check_scenario
 
 BAD_POINTS = [
     "ab",  # a string
@@ -109,3 +109,12 @@ def test_start_just_inside_r_m_names_enough_digits() -> None:
     msg = str(exc.value)
     assert repr(d) in msg and "r_m = 3.0 m" in msg
     assert float(msg.split(" m from obstacle")[0].split()[-1]) < 3.0
+
+
+@pytest.mark.parametrize("field", ["r_m", "r_d", "goal_offset"])
+@pytest.mark.parametrize("bad", [1e308, 1e6, 1e-4])
+def test_radii_outside_the_supported_range(field: str, bad: float) -> None:
+    kw = dict(r_m=3.0, r_d=8.0, goal_offset=4.5)
+    kw[field] = bad
+    with pytest.raises(ParameterError, match=rf"{field} = .*supported range"):
+        Geometry(**kw)
