@@ -18,6 +18,7 @@ from typing import Any
 
 from .. import __version__
 from ..errors import MapofError
+from ._common import ArgumentParser, UsageError
 
 __all__ = ["COMMAND_MODULES", "build_parser", "main"]
 
@@ -41,7 +42,7 @@ def commands() -> dict[str, Command]:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argparse parser with every registered subcommand."""
-    parser = argparse.ArgumentParser(
+    parser = ArgumentParser(
         prog="mapof-hybrid",
         description="MAPOF collision avoidance: model, analysis, certificates, simulation.",
     )
@@ -55,7 +56,11 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``mapof-hybrid``; returns the exit code."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except UsageError as exc:  # one line, not argparse's usage block
+        print(exc, file=sys.stderr)
+        return 2
     if args.command is None:
         parser.print_help()
         return 2

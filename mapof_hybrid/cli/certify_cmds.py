@@ -5,7 +5,13 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ._common import add_gain_arguments, gains_from_args, write_json
+from ._common import (
+    add_gain_arguments,
+    gains_from_args,
+    output_file,
+    positive_int,
+    write_json,
+)
 
 
 def _add_certify(sub: Any) -> None:
@@ -19,11 +25,12 @@ def _add_certify(sub: Any) -> None:
                    help="maximum time in mode 4, s (default: the paper's 0.5)")
     p.add_argument("--T-D1", dest="T_D1", type=float, default=None,
                    help="T_D1 used in the T_D2 certificate, s (default: the paper's 1.60)")
-    p.add_argument("--segments", type=int, default=16,
+    p.add_argument("--segments", type=positive_int, default=16,
                    help="pieces of the piecewise-linear P(tau) (default 16)")
     p.add_argument("--rules", choices=["corollary1", "theorem1", "eq11"], default="corollary1",
                    help="switching rules for T_D2 (see switching_graph.mapof_automaton)")
-    p.add_argument("--json", metavar="FILE", help="also write values and certificates as JSON")
+    p.add_argument("--json", metavar="FILE", type=output_file,
+                   help="also write values and certificates as JSON")
 
 
 def _cmd_certify(args: argparse.Namespace) -> int:

@@ -7,7 +7,14 @@ from typing import Any
 
 import numpy as np
 
-from ._common import add_gain_arguments, fmt_eig, fmt_num, gains_from_args, write_json
+from ._common import (
+    add_gain_arguments,
+    fmt_eig,
+    fmt_num,
+    gains_from_args,
+    output_file,
+    write_json,
+)
 
 
 def _add_modes(sub: Any) -> None:
@@ -15,7 +22,8 @@ def _add_modes(sub: Any) -> None:
         "modes", help="mode matrices A_1..A_4 (Eq. 17), eigenvalues, Hurwitz flags"
     )
     add_gain_arguments(p)
-    p.add_argument("--json", metavar="FILE", help="also write the result as JSON")
+    p.add_argument("--json", metavar="FILE", type=output_file,
+                   help="also write the result as JSON")
 
 
 def _cmd_modes(args: argparse.Namespace) -> int:
@@ -61,7 +69,8 @@ def _add_bounds(sub: Any) -> None:
     p.add_argument("--mu", type=float, default=None, help="mu of Eq. (26), m (default 0.05)")
     p.add_argument("--T-t", dest="T_t", type=float, default=None,
                    help="T_t for Eq. (28), (37); default: each reading's Eq. (26)")
-    p.add_argument("--json", metavar="FILE", help="also write the result as JSON")
+    p.add_argument("--json", metavar="FILE", type=output_file,
+                   help="also write the result as JSON")
 
 
 def _cmd_bounds(args: argparse.Namespace) -> int:

@@ -6,12 +6,21 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from ._common import progress, read_scenario, write_json, write_report
+from ._common import (
+    input_file,
+    output_dir,
+    output_file,
+    progress,
+    read_scenario,
+    write_json,
+    write_report,
+)
 
 
 def _add_check_paper(sub: Any) -> None:
     p = sub.add_parser("check-paper", help="recompute every checkable claim of the paper")
-    p.add_argument("--json", metavar="FILE", help="also write {claims: [...]} as JSON")
+    p.add_argument("--json", metavar="FILE", type=output_file,
+                   help="also write {claims: [...]} as JSON")
     p.add_argument("--strict", action="store_true",
                    help="exit 1 if any claim is not reproduced")
     p.add_argument("--verbose", "-v", action="store_true", help="print the explanations")
@@ -46,8 +55,9 @@ def _add_reproduce(sub: Any) -> None:
         help="the main job: claims, bounds, dwell times, LMI certificates and both scenarios "
         "of the paper, as report.md, report.json and PNG figures",
     )
-    p.add_argument("--out", default="mapof-report", metavar="DIR",
-                   help="output directory (default mapof-report/)")
+    p.add_argument("--out", default="mapof-report", metavar="DIR", type=output_dir,
+                   help="output directory (default mapof-report/; created if missing, "
+                   "its parent must exist)")
     p.add_argument("--quick", action="store_true",
                    help="coarser LMI certificates (4 segments) for CI; same sections")
 
@@ -94,10 +104,12 @@ def _add_analyze(sub: Any) -> None:
                    help="T_D1 for the simulation and the T_D2 certificate (default 1.60 s)")
     p.add_argument("--T-D2", dest="T_D2", type=float, default=None,
                    help="T_D2 for the simulation (default 6.25 s)")
-    p.add_argument("--scenario", metavar="FILE.json", default=None,
+    p.add_argument("--scenario", metavar="FILE.json", default=None, type=input_file,
                    help="scenario to simulate: {\"start\", \"target\", \"obstacles\"} "
                    "(default the paper's Scenario 1)")
-    p.add_argument("--out", default="mapof-analysis", metavar="DIR")
+    p.add_argument("--out", default="mapof-analysis", metavar="DIR", type=output_dir,
+                   help="output directory (default mapof-analysis/; created if missing, "
+                   "its parent must exist)")
     p.add_argument("--quick", action="store_true", help="coarser LMI certificates")
 
 

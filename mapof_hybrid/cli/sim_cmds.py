@@ -6,7 +6,19 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from ._common import add_gain_arguments, fmt_num, gains_from_args, write_json
+from ._common import (
+    add_gain_arguments,
+    figure_file,
+    fmt_num,
+    gains_from_args,
+    make_output_dir,
+    nonnegative_int,
+    output_dir,
+    output_file,
+    positive_int,
+    save_figure,
+    write_json,
+)
 
 
 def _add_simulate(sub: Any) -> None:
@@ -19,8 +31,10 @@ def _add_simulate(sub: Any) -> None:
     p.add_argument("--method", choices=["exact", "solve_ivp"], default="exact")
     p.add_argument("--horizon", type=float, default=60.0, metavar="SECONDS")
     add_gain_arguments(p)
-    p.add_argument("--json", metavar="FILE", help="write events and facts as JSON")
-    p.add_argument("--plot", metavar="FILE.png", help="trajectory and mode figure (Fig. 4-7)")
+    p.add_argument("--json", metavar="FILE", type=output_file,
+                   help="write events and facts as JSON")
+    p.add_argument("--plot", metavar="FILE.png", type=figure_file,
+                   help="trajectory and mode figure (Fig. 4-7)")
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
@@ -57,9 +71,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         plot_trajectories(runs, a1, highlight=pick if len(runs) > 1 else None)
         plot_modes(runs[pick], a2)
         fig.tight_layout()
-        Path(args.plot).parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(args.plot, dpi=120)
-        plt.close(fig)
+        save_figure(fig, args.plot, dpi=120)
         print(f"figure written to {args.plot}")
     return 0
 
@@ -71,18 +83,19 @@ def _add_validate(sub: Any) -> None:
         "mode-4 passage predictions against simulated trajectories",
     )
     p.add_argument("which", choices=["scenario1", "scenario2", "random"])
-    p.add_argument("--runs", type=int, default=200, help="random: number of runs (200)")
-    p.add_argument("--seed", type=int, default=0, help="random: seed (0)")
-    p.add_argument("--gain-sets", type=int, default=3,
+    p.add_argument("--runs", type=positive_int, default=200, help="random: number of runs (200)")
+    p.add_argument("--seed", type=nonnegative_int, default=0, help="random: seed (0)")
+    p.add_argument("--gain-sets", type=positive_int, default=3,
                    help="random: size of the gain pool, set 0 = the paper's (3)")
     p.add_argument("--horizon", type=float, default=None,
                    help="simulated time per run, s (60 for the scenarios, 40 random)")
     p.add_argument("--no-certificates", action="store_true",
                    help="skip the LMI certificates (no cvxpy)")
-    p.add_argument("--json", metavar="FILE", help="write checks, summary and tables as JSON")
-    p.add_argument("--plot", metavar="FILE.png",
+    p.add_argument("--json", metavar="FILE", type=output_file,
+                   help="write checks, summary and tables as JSON")
+    p.add_argument("--plot", metavar="FILE.png", type=figure_file,
                    help="||z(t_k)|| against the bounds over k, and V(x(t)) over t")
-    p.add_argument("--out-dir", metavar="DIR", default=None,
+    p.add_argument("--out-dir", metavar="DIR", default=None, type=output_dir,
                    help="where each violating run is saved as a scenario JSON "
                    "(default: FILE_violations/ beside --json)")
 
@@ -128,6 +141,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
             print(f"{len(rep.violations)} runs with violations (pass --json or --out-dir "
                   "to save them)")
         else:
+            make_output_dir(out_dir)
             for i, v in enumerate(rep.violations):
                 write_json(Path(out_dir) / f"violation_{i:04d}.json", v)
             print(f"{len(rep.violations)} runs with violations saved in {out_dir}/")
@@ -150,8 +164,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
                     rep.reports[0] if rep.reports else None)
         if pick is not None:
             fig = plot_validation(pick)
-            Path(args.plot).parent.mkdir(parents=True, exist_ok=True)
-            fig.savefig(args.plot, dpi=120)
+            save_figure(fig, args.plot, dpi=120)
             print(f"figure ({pick.name}) written to {args.plot}")
     return 0
 
