@@ -637,10 +637,14 @@ def leaving_time(
     d, xi = distances(np.array([t, t + peek]))
     delta = RESOLUTION_ULPS * np.finfo(float).eps * max(scale, float(np.max(np.abs(xi[0]))))
     on = d[0] < delta
-    if not on.any() or bool(np.all(d[1, on] >= delta)):  # the usual case: resolved at once
-        return t + peek
+    if t + peek > t and (not on.any() or bool(np.all(d[1, on] >= delta))):
+        return t + peek  # the usual case: resolved at once
     n_grid = max(1, math.ceil(math.log2(max(h_max / peek, 1.0)))) + 1
     ts = t + np.minimum(peek * 2.0 ** np.arange(n_grid), max(h_max, peek))
     off = distances(ts)[0][:, on] >= delta  # (n_grid, K_on)
-    first = np.where(off.any(axis=0), np.argmax(off, axis=0), 0)
-    return float(ts[int(first.max())])
+    first = int(np.where(off.any(axis=0), np.argmax(off, axis=0), 0).max(initial=0))
+    # at late times t + peek may round to t: never return t itself
+    moved = np.flatnonzero(ts > t)
+    first = max(first, int(moved[0]) if moved.size else first)
+    out = float(ts[first])
+    return out if out > t else float(np.nextafter(t, math.inf))
