@@ -23,9 +23,13 @@ as infeasible. Each comes with the bracket from destabilising periodic signals
 
 Solver set-up: feasibility with margin, ``maximise t <= 1`` subject to
 ``I <= P <= gamma I`` and every strict inequality ``<= -t I``; accepted when the
-solver reports optimal and ``t >= 1e-9`` and the rounded ``P`` verifies. The
-problem is parametrised (``cp.Parameter`` for ``1/h`` and for
-``exp(A T)' (x) exp(A T)'``), built once per structure and re-solved.
+solver reports optimal and ``t >= 1e-9`` and the rounded ``P`` verifies. Two routes
+(:data:`ROUTES`): ``"fast"`` (default) assembles the conic program for Clarabel's own
+API, each 2x2 LMI as a second-order cone (:mod:`~mapof_hybrid.certify.conic`), and
+verifies with python-flint; ``"reference"`` is the parametrised cvxpy model
+(:mod:`~mapof_hybrid.certify.cvx_model`) verified with Fraction / mpmath. Both return
+only certificates that passed :meth:`DwellCertificate.verify`, including the check that
+the certificate's claim (rules, graph, value) is what its inequalities prove.
 
 The affine part (ultimate bound, basin of the target) is in
 :mod:`mapof_hybrid.certify.affine`.
@@ -54,6 +58,7 @@ from .switching_graph import (
     critical_dwell,
     dwell_automaton,
     mapof_automaton,
+    mapof_graph,
     unstable_dwell_automaton,
 )
 from .verify import DwellCertificate, to_fractions, verify_witness
@@ -73,11 +78,25 @@ T_MIN_MARGIN = 1e-9
 
 # --------------------------------------------------------------------------- input checks
 def _matrices(As: Sequence[ArrayLike] | Mapping[int, ArrayLike], name: str) -> dict[int, Array]:
+    if isinstance(As, (str, bytes)) or not isinstance(As, (Mapping, Sequence, np.ndarray)):
+        raise ParameterError(f"{name} must be a sequence or mapping of matrices, got {As!r}")
     items = As.items() if isinstance(As, Mapping) else enumerate(As, start=1)
     out: dict[int, Array] = {}
     shape = None
     for k, A in items:
-        a = np.asarray(A, dtype=float)
+        try:
+            raw = np.asarray(A)
+            if np.iscomplexobj(raw):
+                raise ParameterError(
+                    f"{name}[{k}] must be a real matrix, got complex entries {raw.tolist()!r}"
+                )
+            a = np.asarray(raw, dtype=float)
+        except (TypeError, ValueError) as exc:
+            if isinstance(exc, ParameterError):
+                raise
+            raise ParameterError(
+                f"{name}[{k}] must be a real square matrix of numbers, got {A!r}"
+            ) from None
         if a.ndim != 2 or a.shape[0] != a.shape[1] or a.shape[0] == 0:
             raise ParameterError(f"{name}[{k}] must be a square matrix, got shape {a.shape}")
         if not np.all(np.isfinite(a)):
@@ -110,142 +129,56 @@ def _positive_time(name: str, v: float) -> float:
     return f
 
 
-# --------------------------------------------------------------------------- solver
-def _cvxpy() -> Any:
-    try:
-        import cvxpy as cp
-    except ImportError:  # pragma: no cover - cvxpy is a dependency
-        raise CertificateError(
-            "cvxpy is not installed: LMI certificates need cvxpy and clarabel "
-            "(verification of saved certificates does not)",
-            status="not installed",
-        ) from None
-    if "CLARABEL" not in cp.installed_solvers():
-        raise CertificateError(
-            "the Clarabel solver is not available to cvxpy (pip install clarabel)",
-            status="not installed",
-        )
-    return cp
-
-
-def _solve_problem(prob: Any) -> None:
-    """One Clarabel solve (a seam for tests that inject solver failures)."""
-    import warnings
-
-    cp = _cvxpy()
-    with warnings.catch_warnings():
-        # "optimal_inaccurate" answers are re-verified, so the warning adds nothing
-        warnings.simplefilter("ignore", UserWarning)
-        prob.solve(solver=cp.CLARABEL)
-
-
-class _Program:
-    """Parametrised SDP for one automaton structure (see the module docstring)."""
-
-    def __init__(
-        self, aut: ClockAutomaton, As: Mapping[int, Array], method: str, segments: int,
-        gamma: float,
-    ) -> None:
-        cp = _cvxpy()
-        self.method, self.segments, self.As = method, segments, As
-        n = next(iter(As.values())).shape[0]
-        eye = np.eye(n)
-        self.t = cp.Variable()
-        self.P: dict[str, list[Any]] = {}
-        self.inv_h: dict[str, list[Any]] = {}
-        self.K: dict[str, Any] = {}
-        cons: list[Any] = [self.t <= 1.0]
-
-        def sym(M: Any) -> Any:
-            return (M + M.T) / 2
-
-        for loc in aut.locations:
-            A = As[loc.mode]
-            nb = 1 if method == "expm" else len(aut.breakpoints(loc.name, segments))
-            Ps = [cp.Variable((n, n), symmetric=True) for _ in range(nb)]
-            self.P[loc.name] = Ps
-            for Pk in Ps:
-                cons += [Pk >> eye, Pk << gamma * eye]
-            ih = [cp.Parameter(nonneg=True) for _ in range(nb - 1)]
-            self.inv_h[loc.name] = ih
-            for k in range(nb - 1):
-                D = ih[k] * (Ps[k + 1] - Ps[k])
-                for end in (k, k + 1):
-                    cons.append(sym(A.T @ Ps[end] + Ps[end] @ A + D) << -self.t * eye)
-            if loc.tail:
-                cons.append(sym(A.T @ Ps[-1] + Ps[-1] @ A) << -self.t * eye)
-            if method == "expm":
-                self.K[loc.name] = cp.Parameter((n * n, n * n))
-        for e in aut.edges:
-            Pd = self.P[e.dst][0]
-            if method == "expm":
-                # vec(E' P E) = (E' (x) E') vec(P), column-major vec
-                X = cp.reshape(self.K[e.src] @ cp.vec(Pd, order="F"), (n, n), order="F")
-                cons.append(sym(X) - self.P[e.src][0] << -self.t * eye)
-                continue
-            bp = aut.breakpoints(e.src, segments)
-            for k, tk in enumerate(bp):
-                if tk >= e.after:
-                    cons.append(Pd - self.P[e.src][k] << -self.t * eye)
-        self.prob = cp.Problem(cp.Maximize(self.t), cons)
-
-    def solve(self, aut: ClockAutomaton) -> tuple[str, float, dict[str, list[Array]]]:
-        from scipy.linalg import expm
-
-        cp = _cvxpy()
-        for loc in aut.locations:
-            if self.method == "expm":
-                E = expm(self.As[loc.mode] * float(loc.horizon))
-                self.K[loc.name].value = np.kron(E.T, E.T)
-            else:
-                bp = aut.breakpoints(loc.name, self.segments)
-                for k, p in enumerate(self.inv_h[loc.name]):
-                    p.value = float(1 / (bp[k + 1] - bp[k]))
-        try:
-            _solve_problem(self.prob)
-        except cp.error.SolverError as exc:
-            raise CertificateError(
-                f"solver failure: {exc}", status="solver_error", condition="solve"
-            ) from None
-        status = str(self.prob.status)
-        t = float(self.t.value) if self.t.value is not None else -math.inf
-        Ps = {k: [np.asarray(v.value) for v in vs] for k, vs in self.P.items()}
-        return status, t, Ps
-
-
-def _structure(aut: ClockAutomaton, method: str, segments: int) -> tuple[Any, ...]:
-    if method == "expm":
-        return tuple((e.src, e.dst) for e in aut.edges)
-    key: list[tuple[Any, ...]] = []
-    for loc in aut.locations:
-        bp = aut.breakpoints(loc.name, segments)
-        key.append((loc.name, len(bp)))
-    for e in aut.edges:
-        bp = aut.breakpoints(e.src, segments)
-        key.append((e.src, e.dst, sum(1 for t in bp if t >= e.after)))
-    return tuple(key)
+#: The two solver routes: ``"fast"`` (conic program for Clarabel's own API, second-order
+#: cones for 2x2 blocks, python-flint verification, a first probe at the low end of a
+#: minimum-dwell search) and ``"reference"`` (the cvxpy model, plain bisection,
+#: Fraction / mpmath verification). Both return only re-verified certificates.
+ROUTES = ("fast", "reference")
 
 
 class _Certifier:
     """Solve + round + verify, caching one parametrised program per structure."""
 
-    def __init__(self, As: Mapping[int, Array], method: str, segments: int, gamma: float):
+    def __init__(self, As: Mapping[int, Array], method: str, segments: int, gamma: float,
+                 route: str = "fast", progress: Callable[[str], None] | None = None):
         if method not in ("expm", "pwl"):
             raise ParameterError(f"method must be 'expm' or 'pwl', got {method!r}")
-        if int(segments) < 1:
-            raise ParameterError(f"segments must be an integer >= 1, got {segments!r}")
-        self.As, self.method, self.segments, self.gamma = As, method, int(segments), gamma
-        self.cache: dict[tuple[Any, ...], _Program] = {}
+        if isinstance(segments, bool) or not isinstance(segments, (int, np.integer)) \
+                or not 1 <= int(segments) <= 512:
+            raise ParameterError(f"segments must be an integer in [1, 512], got {segments!r}")
+        g = float(gamma)
+        if not math.isfinite(g) or g <= 1.0:
+            raise ParameterError(f"gamma must be a finite number > 1, got {gamma!r}")
+        if route not in ROUTES:
+            raise ParameterError(f"route must be one of {ROUTES}, got {route!r}")
+        self.As, self.method, self.segments, self.gamma = As, method, int(segments), g
+        self.route, self.progress, self.steps = route, progress, 0
+        self.cache: dict[tuple[Any, ...], Any] = {}
         self.last_failure: CertificateError | None = None
 
-    def __call__(self, aut: ClockAutomaton, value: float, quantity: str) -> DwellCertificate | None:
-        if self.method == "expm" and any(not loc.tail for loc in aut.locations):
-            raise ParameterError("method 'expm' handles stable modes only; use 'pwl'")
+    def _solve(self, aut: ClockAutomaton) -> tuple[str, float, dict[str, list[Array]]]:
+        if self.route == "fast":
+            from .conic import solve_conic
+
+            return solve_conic(aut, self.As, self.method, self.segments, self.gamma)
+        from .cvx_model import _Program, _structure
+
         key = _structure(aut, self.method, self.segments)
         if key not in self.cache:
             self.cache[key] = _Program(aut, self.As, self.method, self.segments, self.gamma)
-        status, t, Ps = self.cache[key].solve(aut)
-        if status not in ("optimal", "optimal_inaccurate") or not t >= T_MIN_MARGIN:
+        return self.cache[key].solve(aut)
+
+    def __call__(self, aut: ClockAutomaton, value: float, quantity: str,
+                 claim: Mapping[str, Any] | None = None) -> DwellCertificate | None:
+        if self.method == "expm" and any(not loc.tail for loc in aut.locations):
+            raise ParameterError("method 'expm' handles stable modes only; use 'pwl'")
+        self.steps += 1
+        status, t, Ps = self._solve(aut)
+        ok = status in ("optimal", "optimal_inaccurate") and t >= T_MIN_MARGIN
+        if self.progress is not None:
+            self.progress(f"{quantity} = {value:.6g} s: step {self.steps}, solver {status}, "
+                          f"{'candidate' if ok else 'infeasible'}")
+        if not ok:
             self.last_failure = CertificateError(
                 f"no certificate at {quantity} = {value:.6g} s: solver status {status}, "
                 f"margin {t:.3g}",
@@ -253,6 +186,11 @@ class _Certifier:
                 condition="feasibility",
             )
             return None
+        if not all(np.all(np.isfinite(M)) for v in Ps.values() for M in v):
+            raise CertificateError(
+                f"solver failure: status {status} but non-finite Lyapunov matrices",
+                status=status, condition="solve",
+            )
         bps = {
             loc.name: (aut.breakpoints(loc.name, self.segments) if self.method == "pwl"
                        else (Fraction(0),))
@@ -270,13 +208,20 @@ class _Certifier:
             solver_status=status,
             margin=t,
             notes=f"{self.method}, segments={self.segments}, gamma={self.gamma:g}",
+            **({"rules": "fixed"} if claim is None else dict(claim)),
         )
         try:
-            cert.verify()
+            cert.verify(arithmetic="flint" if self.route == "fast" else "fractions")
         except CertificateError as exc:
             self.last_failure = exc
             return None
         return cert
+
+
+def _graph_claim(g: SwitchingGraph, default: SwitchingGraph, rules: str) -> dict[str, Any]:
+    """The claim fields of rules on graph ``g`` (``"+graph"`` unless it is the default)."""
+    same = (g.modes, g.edges) == (default.modes, default.edges)
+    return {"rules": rules if same else rules + "+graph", "graph": g}
 
 
 def certify(
@@ -286,6 +231,7 @@ def certify(
     method: str = "pwl",
     segments: int = 8,
     gamma: float = 1e3,
+    route: str = "fast",
 ) -> DwellCertificate:
     """Certify stability of ``x' = A_sigma x`` under fixed rules ``automaton``.
 
@@ -301,6 +247,8 @@ def certify(
         Pieces of the piecewise-linear ``P(tau)`` per location (``"pwl"``).
     gamma : float
         Normalisation ``I <= P <= gamma I``.
+    route : {"fast", "reference"}
+        Solver route (:data:`ROUTES`); same answers up to solver round-off.
 
     Returns
     -------
@@ -313,7 +261,12 @@ def certify(
         Infeasible, solver failure, or the answer does not verify (``status`` and
         ``condition`` say which).
     """
-    cert = _Certifier(_matrices(As, "As"), method, segments, gamma)
+    if not isinstance(automaton, ClockAutomaton):
+        raise ParameterError(f"automaton must be a ClockAutomaton, got {automaton!r}")
+    cert = _Certifier(_matrices(As, "As"), method, segments, gamma, route)
+    missing = {loc.mode for loc in automaton.locations} - set(cert.As)
+    if missing:
+        raise ParameterError(f"As lacks the modes {sorted(missing)} the automaton names")
     out = cert(automaton, 0.0, "fixed rules")
     if out is None:
         assert cert.last_failure is not None  # internal invariant, not an input check
@@ -328,14 +281,22 @@ def _bisect(
     tol: float,
     *,
     smallest: bool,
+    probe: bool = False,
 ) -> DwellCertificate | None:
     """Bisection on a dwell parameter; every accepted point is a verified certificate.
 
     ``smallest=True``: the least ``T`` in ``[lo, hi]`` that certifies (``check(hi)``
     must hold, else None); ``smallest=False``: the largest (``check(lo)`` must hold).
     The result is the certificate at the last accepted point, within ``tol`` of the
-    boundary between accepted and rejected points.
+    boundary between accepted and rejected points. ``probe`` (``smallest`` only): try
+    ``lo + tol`` first and stop there if it certifies (the answer is then within
+    ``tol`` of ``lo``: one step instead of ~log2((hi - lo) / tol) when, e.g., a common
+    Lyapunov function exists); otherwise the bisection runs unchanged.
     """
+    if probe and smallest and lo + tol < hi:
+        first = check(lo + tol)
+        if first is not None:
+            return first
     good = check(hi if smallest else lo)
     if good is None:
         return None
@@ -380,6 +341,8 @@ def min_dwell_time(
     mode_dependent: bool = False,
     lower_bound: bool = True,
     gamma: float = 1e3,
+    route: str = "fast",
+    progress: Callable[[str], None] | None = None,
 ) -> DwellCertificate:
     """Smallest certifiable minimum dwell time among Hurwitz modes, with its bracket.
 
@@ -402,6 +365,10 @@ def min_dwell_time(
         and ``value`` is their maximum.
     lower_bound : bool
         Also search destabilising periodic signals for the bracket.
+    route : {"fast", "reference"}
+        Solver route (:data:`ROUTES`). ``"fast"`` also tries ``tol`` first.
+    progress : callable, optional
+        Called with a one-line description after every bisection step.
 
     Returns
     -------
@@ -424,9 +391,11 @@ def min_dwell_time(
     g = SwitchingGraph.complete(sorted(A)) if graph is None else graph
     if set(g.modes) != set(A):
         raise ParameterError(f"graph modes {g.modes} do not match the matrices' {sorted(A)}")
-    run = _Certifier(A, method, segments, gamma)
+    run = _Certifier(A, method, segments, gamma, route, progress)
     q = "minimum dwell time"
-    cert = _bisect(lambda T: run(dwell_automaton(g, T), T, q), 0.0, T_max, tol, smallest=True)
+    claim = _graph_claim(g, SwitchingGraph.complete(sorted(A)), "dwell")
+    cert = _bisect(lambda T: run(dwell_automaton(g, T), T, q, claim), 0.0, T_max, tol,
+                   smallest=True, probe=route == "fast")
     if cert is None:
         raise CertificateError(
             f"no {method} certificate for a dwell time up to T_max = {T_max:g} s "
@@ -440,7 +409,9 @@ def min_dwell_time(
 
             def check(T: float, m: int = m) -> DwellCertificate | None:
                 trial: dict[int, float | Fraction] = {**Ts, m: T}
-                return run(dwell_automaton(g, trial), float(max(trial.values())), q)
+                md = {**claim, "rules": claim["rules"].replace("dwell", "dwell_mode_dependent"),
+                      "params": {f"T_{k}": Fraction(float(v)) for k, v in trial.items()}}
+                return run(dwell_automaton(g, trial), float(max(trial.values())), q, md)
 
             c = _bisect(check, 0.0, Ts[m], tol, smallest=True)
             if c is not None:
@@ -451,6 +422,8 @@ def min_dwell_time(
         def make_g(T: float) -> ClockAutomaton:
             return dwell_automaton(g, T)
 
+        if progress is not None:
+            progress("lower bound: searching destabilising periodic signals")
         lb, wit = critical_dwell(make_g, A, kind="min", theta_ref=cert.value)
         cert = replace(cert, lower_bound=0.0 if lb is None else lb,
                        witness=_witness_dict(wit, A, make_g, cert.value))
@@ -474,6 +447,8 @@ def max_unstable_dwell(
     T_max: float = 20.0,
     lower_bound: bool = True,
     gamma: float = 1e3,
+    route: str = "fast",
+    progress: Callable[[str], None] | None = None,
 ) -> DwellCertificate:
     """Largest certifiable maximum dwell in unstable modes, stable modes dwelling ``T_min``.
 
@@ -510,13 +485,15 @@ def max_unstable_dwell(
     tol = _positive_time("tol", tol)
     allA = {k + 1: S[s] for k, s in enumerate(sorted(S))}
     allA.update({n_s + k + 1: U[u] for k, u in enumerate(sorted(U))})
-    run = _Certifier(allA, "pwl", segments, gamma)
+    run = _Certifier(allA, "pwl", segments, gamma, route, progress)
     q = "maximum unstable dwell"
+    claim = {"rules": "unstable_dwell", "params": {
+        "n_stable": n_s, "n_unstable": len(U), "T_min": Fraction(T_min)}}
 
     def make(Tu: float) -> ClockAutomaton:
         return unstable_dwell_automaton(n_s, len(U), T_min=T_min, T_u=Tu)
 
-    cert = _bisect(lambda T: run(make(T), T, q), tol, T_max, tol, smallest=False)
+    cert = _bisect(lambda T: run(make(T), T, q, claim), tol, T_max, tol, smallest=False)
     if cert is None:
         raise CertificateError(
             f"no certificate even for an unstable dwell of {tol:g} s with T_min = {T_min:g} s",
@@ -548,6 +525,8 @@ def min_recovery_dwell(
     full: bool = False,
     lower_bound: bool = True,
     gamma: float = 1e3,
+    route: str = "fast",
+    progress: Callable[[str], None] | None = None,
 ) -> DwellCertificate:
     """Smallest ``T_D2`` certifiable for the MAPOF rules, mode 4 lasting at most ``T_t``.
 
@@ -563,6 +542,10 @@ def min_recovery_dwell(
     full : bool
         Use the 4x4 modes of Eq. (17) instead of the 2x2 blocks (same answer, see
         :meth:`DwellCertificate.kron`; slower).
+    route : {"fast", "reference"}
+        Solver route (:data:`ROUTES`).
+    progress : callable, optional
+        Called with a one-line description after every bisection step.
 
     Returns
     -------
@@ -579,13 +562,20 @@ def min_recovery_dwell(
     A = {int(m): M for m, M in mode_matrices(gains).items()} if full else {
         m: block_matrix(gains, m) for m in (1, 2, 3, 4)
     }
-    run = _Certifier(A, "pwl", segments, gamma)
+    if rules not in ("theorem1", "corollary1", "eq11"):
+        raise ParameterError(
+            f"rules must be 'theorem1', 'corollary1' or 'eq11', got {rules!r}"
+        )
+    run = _Certifier(A, "pwl", segments, gamma, route, progress)
     q = "T_D2"
+    claim = {**_graph_claim(mapof_graph() if graph is None else graph, mapof_graph(), rules),
+             "params": {"T_D1": Fraction(T_D1), "T_t": Fraction(T_t)}}
 
     def make(T: float) -> ClockAutomaton:
         return mapof_automaton(T_D1=T_D1, T_D2=max(T, T_D1), T_t=T_t, rules=rules, graph=graph)
 
-    cert = _bisect(lambda T: run(make(T), max(T, T_D1), q), T_D1, T_max, tol, smallest=True)
+    cert = _bisect(lambda T: run(make(T), max(T, T_D1), q, claim), T_D1, T_max, tol,
+                   smallest=True)
     if cert is None:
         why = ""
         lb, wit = critical_dwell(make, A, kind="min", theta_ref=T_D1, max_len=2)
@@ -600,6 +590,8 @@ def min_recovery_dwell(
             condition=run.last_failure.condition if run.last_failure else None,
         )
     if lower_bound:
+        if progress is not None:
+            progress("lower bound: searching destabilising periodic signals")
         lb, wit = critical_dwell(make, A, kind="min", theta_ref=cert.value, max_len=3)
         cert = replace(cert, lower_bound=0.0 if lb is None else lb,
                        witness=_witness_dict(wit, A, make, cert.value))

@@ -42,14 +42,28 @@ minimum and mode-dependent dwell-time", Syst. Control Lett. 78 (2015).
 from __future__ import annotations
 
 import json
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from fractions import Fraction
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from ..errors import CertificateError, ParameterError
-from .switching_graph import ClockAutomaton, Edge, Location
+from ..errors import CertificateError, MapofError, ParameterError
+from .arith import (
+    FMat,
+    FractionBackend,
+    _endpoints,
+    _gc_jump,
+    _iv,
+    backend,
+    expm_enclosure,
+    is_positive_definite,
+    to_fractions,
+)
+from .claims import check_against, check_claim, check_structure, claim_text, finite, rational
+from .switching_graph import ClockAutomaton, Edge, Location, SwitchingGraph
+
+if TYPE_CHECKING:
+    from ..model.params import Gains
 
 __all__ = [
     "DwellCertificate",
@@ -59,192 +73,6 @@ __all__ = [
     "to_fractions",
     "verify_witness",
 ]
-
-FMat = tuple[tuple[Fraction, ...], ...]
-
-
-# --------------------------------------------------------------------------- exact algebra
-def to_fractions(M: Any, name: str = "matrix", *, symmetric: bool = False) -> FMat:
-    """A square matrix as exact rationals (floats are converted exactly).
-
-    Accepts nested sequences of float, int, Fraction or ``"p/q"`` strings. With
-    ``symmetric=True`` the upper triangle is mirrored, so the result is exactly
-    symmetric (how solver output is rounded).
-
-    Raises
-    ------
-    ParameterError
-        Not square, or a non-finite entry.
-    """
-    rows = [list(r) for r in M]
-    n = len(rows)
-    if n == 0 or any(len(r) != n for r in rows):
-        raise ParameterError(f"{name} must be a non-empty square matrix, got {rows!r}")
-    out = []
-    for r in rows:
-        row = []
-        for v in r:
-            if isinstance(v, Fraction):
-                row.append(v)
-            elif isinstance(v, str):
-                row.append(Fraction(v))
-            else:
-                f = float(v)
-                if not math.isfinite(f):
-                    raise ParameterError(f"{name} must be finite, got entry {v!r}")
-                row.append(Fraction(f))
-        out.append(tuple(row))
-    return _sym_upper(tuple(out)) if symmetric else tuple(out)
-
-
-def _mul(A: FMat, B: FMat) -> FMat:
-    n = len(A)
-    return tuple(
-        tuple(sum((A[i][k] * B[k][j] for k in range(n)), Fraction(0)) for j in range(n))
-        for i in range(n)
-    )
-
-
-def _T(A: FMat) -> FMat:
-    return tuple(zip(*A, strict=True))
-
-
-def _add(*Ms: FMat, coef: Sequence[Fraction] | None = None) -> FMat:
-    c = [Fraction(1)] * len(Ms) if coef is None else list(coef)
-    n = len(Ms[0])
-    return tuple(
-        tuple(sum((ck * M[i][j] for ck, M in zip(c, Ms, strict=True)), Fraction(0))
-              for j in range(n))
-        for i in range(n)
-    )
-
-
-def _lyap(A: FMat, P: FMat) -> FMat:
-    """A'P + P A, exactly."""
-    AP = _mul(_T(A), P)
-    return _add(AP, _T(AP))
-
-
-def is_positive_definite(M: FMat) -> bool:
-    """Exact test of ``M = M' > 0`` by ``LDL^T`` without pivoting (Sylvester).
-
-    Returns False for a non-symmetric matrix.
-
-    Examples
-    --------
-    >>> from fractions import Fraction as F
-    >>> is_positive_definite(((F(2), F(1)), (F(1), F(1))))
-    True
-    >>> is_positive_definite(((F(1), F(2)), (F(2), F(1))))
-    False
-    """
-    n = len(M)
-    if any(M[i][j] != M[j][i] for i in range(n) for j in range(i)):
-        return False
-    a = [list(r) for r in M]
-    for k in range(n):
-        if a[k][k] <= 0:
-            return False
-        for i in range(k + 1, n):
-            f = a[i][k] / a[k][k]
-            for j in range(k + 1, n):
-                a[i][j] -= f * a[k][j]
-    return True
-
-
-def _neg(M: FMat) -> FMat:
-    return tuple(tuple(-v for v in r) for r in M)
-
-
-def _sym_upper(M: FMat) -> FMat:
-    """The symmetric matrix with M's upper triangle (the certificate's convention)."""
-    n = len(M)
-    return tuple(tuple(M[min(i, j)][max(i, j)] for j in range(n)) for i in range(n))
-
-
-# --------------------------------------------------------------------------- intervals
-def _iv() -> Any:
-    from mpmath import iv
-
-    return iv
-
-
-def _endpoints(x: Any) -> tuple[Fraction, Fraction]:
-    """Exact endpoints of an mpmath interval (read from its raw binary representation:
-    converting through ``mpf`` would round to the working precision)."""
-    from mpmath.libmp import to_rational
-
-    lo, hi = (to_rational(v) for v in x._mpi_)
-    return Fraction(*lo), Fraction(*hi)
-
-
-def _frac_iv(q: Fraction) -> Any:
-    iv = _iv()
-    return iv.mpf(q.numerator) / iv.mpf(q.denominator)
-
-
-def expm_enclosure(A: FMat, T: Fraction, *, prec: int = 120) -> list[list[Any]]:
-    """Interval matrix (mpmath ``iv``) that contains ``exp(A T)``.
-
-    Scaling and squaring: ``B = A T / 2^s`` with ``||B||_inf <= 1/2``, the Taylor
-    polynomial of degree ``N`` evaluated in interval arithmetic, plus every entry
-    widened by the remainder bound ``||B||^(N+1) / (N+1)! / (1 - ||B|| / (N+2))``
-    (which bounds ``||sum_{k>N} B^k / k!||_inf`` and hence every entry), then ``s``
-    interval squarings. All roundings are outward, so the result is rigorous.
-    """
-    iv = _iv()
-    old = iv.prec
-    iv.prec = prec
-    try:
-        n = len(A)
-        normA = max(sum(abs(v) for v in r) for r in A) * abs(T)
-        s = 0
-        while normA / (2**s) > Fraction(1, 2):
-            s += 1
-        scale = T / (2**s)
-        B = [[_frac_iv(A[i][j] * scale) for j in range(n)] for i in range(n)]
-        nb = normA / (2**s)
-        N = 18
-        term = [[iv.mpf(1 if i == j else 0) for j in range(n)] for i in range(n)]
-        S = [row[:] for row in term]
-        for k in range(1, N + 1):
-            term = [
-                [sum((term[i][m] * B[m][j] for m in range(n)), iv.mpf(0)) / k for j in range(n)]
-                for i in range(n)
-            ]
-            S = [[S[i][j] + term[i][j] for j in range(n)] for i in range(n)]
-        rem = nb ** (N + 1) / math.factorial(N + 1) / (1 - nb / (N + 2))
-        r = _frac_iv(rem)
-        S = [[S[i][j] + iv.mpf([-r.b, r.b]) for j in range(n)] for i in range(n)]
-        for _ in range(s):
-            S = [
-                [sum((S[i][m] * S[m][j] for m in range(n)), iv.mpf(0)) for j in range(n)]
-                for i in range(n)
-            ]
-        return S
-    finally:
-        iv.prec = old
-
-
-def _negdef_interval(M: list[list[Any]]) -> bool:
-    """True if every symmetric matrix in the interval matrix ``M`` is negative definite.
-
-    Midpoint ``C`` and radius ``R`` (exact rationals from the interval endpoints),
-    ``||Delta||_2 <= max row sum of R`` for symmetric ``|Delta| <= R``, then the exact
-    test ``-(C + r I) > 0``. Uses the upper triangle (the matrix is symmetric).
-    """
-    n = len(M)
-    C = [[Fraction(0)] * n for _ in range(n)]
-    R = [[Fraction(0)] * n for _ in range(n)]
-    for i in range(n):
-        for j in range(i, n):
-            a, b = _endpoints(M[i][j])
-            C[i][j] = C[j][i] = (a + b) / 2
-            R[i][j] = R[j][i] = (b - a) / 2
-    r = max(sum(row) for row in R)
-    shifted = tuple(tuple(-(C[i][j] + (r if i == j else 0)) for j in range(n)) for i in range(n))
-    return is_positive_definite(shifted)
-
 
 # --------------------------------------------------------------------------- certificate
 @dataclass(frozen=True)
@@ -294,6 +122,14 @@ class DwellCertificate:
     margin : float
         The solver's margin ``t`` (every strict LMI ``<= -t I`` with ``I <= P``).
     notes : str
+    rules : str
+        The claim's rules name (:mod:`~mapof_hybrid.certify.claims`): ``"dwell"``,
+        ``"dwell_mode_dependent"``, ``"unstable_dwell"``, ``"corollary1"``,
+        ``"theorem1"``, ``"eq11"`` or ``"fixed"``, with ``"+graph"`` for a custom graph.
+    graph : SwitchingGraph or None
+        The switching graph the rules run on.
+    params : dict
+        The rules' other parameters (``T_D1``, ``T_t``, ``T_min``, ``T_m``, ...).
     """
 
     method: str
@@ -309,74 +145,103 @@ class DwellCertificate:
     solver_status: str = "optimal"
     margin: float = 0.0
     notes: str = field(default="")
+    rules: str = "dwell"
+    graph: SwitchingGraph | None = None
+    params: dict[str, Any] = field(default_factory=dict)
 
     # ..................................................................... checking
-    def conditions(self) -> list[tuple[str, str, Any]]:
-        """Every inequality as ``(label, kind, matrix)``; kind ``"pd"`` (matrix > 0),
-        ``"nd"`` (exact matrix < 0) or ``"nd_iv"`` (interval matrix, all < 0)."""
-        if self.method not in ("pwl", "expm"):
-            raise CertificateError(f"unknown method {self.method!r}", condition="method")
+    def _inequalities(
+        self, bk: Any, A: Mapping[int, FMat], P: Mapping[str, tuple[FMat, ...]],
+        bps: Mapping[str, tuple[Fraction, ...]],
+    ) -> list[tuple[str, str, Any]]:
+        """Every inequality as ``(label, kind, data)`` in back end ``bk``'s matrices:
+        kind ``"pd"`` (> 0), ``"nd"`` (< 0) or ``"jump"`` (``(A, T, P_dst, P_src)``,
+        ``exp(A'T) P_dst exp(AT) - P_src < 0``)."""
+        Am = {k: bk.mat(M) for k, M in A.items()}
+        Pm = {k: [bk.mat(M) for M in v] for k, v in P.items()}
+        one = Fraction(1)
         out: list[tuple[str, str, Any]] = []
         for loc in self.automaton.locations:
-            A = self.A[loc.mode]
-            Ps = self.P[loc.name]
-            bp = self.breakpoints[loc.name]
-            if len(Ps) != len(bp):
-                raise CertificateError(
-                    f"{loc.name}: {len(Ps)} matrices for {len(bp)} breakpoints",
-                    condition=f"shape {loc.name}",
-                )
+            Al, Ps, bp = Am[loc.mode], Pm[loc.name], bps[loc.name]
             for k, Pk in enumerate(Ps):
                 out.append((f"P_{loc.name}(tau_{k}) > 0", "pd", Pk))
             for k in range(len(bp) - 1):
-                h = bp[k + 1] - bp[k]
-                D = _add(Ps[k + 1], Ps[k], coef=[1 / h, -1 / h])
+                ih = one / (bp[k + 1] - bp[k])
+                D = bk.lin([ih, -ih], [Ps[k + 1], Ps[k]])
                 for end in (k, k + 1):
-                    out.append(
-                        (
-                            f"flow {loc.name} segment {k} at tau_{end}",
-                            "nd",
-                            _add(_lyap(A, Ps[end]), D),
-                        )
-                    )
+                    out.append((f"flow {loc.name} segment {k} at tau_{end}", "nd",
+                                bk.lin([one, one], [bk.lyap(Al, Ps[end]), D])))
             if loc.tail:
-                out.append((f"flow {loc.name} tau >= H", "nd", _lyap(A, Ps[-1])))
+                out.append((f"flow {loc.name} tau >= H", "nd", bk.lyap(Al, Ps[-1])))
         for e in self.automaton.edges:
             src = self.automaton.location(e.src)
-            P_dst0 = self.P[e.dst][0]
+            P_dst0 = Pm[e.dst][0]
             if self.method == "expm":
-                E = expm_enclosure(self.A[src.mode], src.horizon)
-                M_iv = _gc_jump(E, P_dst0, self.P[e.src][0])
-                out.append((f"jump {e.src}->{e.dst}", "nd_iv", M_iv))
+                out.append((f"jump {e.src}->{e.dst}", "jump",
+                            (Am[src.mode], src.horizon, P_dst0, Pm[e.src][0])))
                 continue
-            for k, tk in enumerate(self.breakpoints[e.src]):
+            for k, tk in enumerate(bps[e.src]):
                 if tk >= e.after:
-                    out.append(
-                        (
-                            f"jump {e.src}->{e.dst} from tau_{k}",
-                            "nd",
-                            _add(P_dst0, self.P[e.src][k], coef=[Fraction(1), Fraction(-1)]),
-                        )
-                    )
+                    out.append((f"jump {e.src}->{e.dst} from tau_{k}", "nd",
+                                bk.lin([one, -one], [P_dst0, Pm[e.src][k]])))
         return out
 
-    def verify(self) -> VerificationReport:
-        """Re-check every inequality exactly (rationals) or rigorously (intervals).
+    def conditions(self) -> list[tuple[str, str, Any]]:
+        """Every inequality as ``(label, kind, matrix)`` in exact rationals; kind ``"pd"``
+        (matrix > 0), ``"nd"`` (exact matrix < 0) or ``"nd_iv"`` (mpmath interval
+        matrix, all < 0). The certificate's structure is checked first."""
+        A, P, bps = check_structure(self)
+        out = []
+        for label, kind, M in self._inequalities(FractionBackend(), A, P, bps):
+            if kind == "jump":
+                Ai, T, Pd, Ps = M
+                out.append((label, "nd_iv", _gc_jump(expm_enclosure(Ai, T), Pd, Ps)))
+            else:
+                out.append((label, kind, M))
+        return out
+
+    @property
+    def claim(self) -> str:
+        """What a verified certificate proves, in one sentence."""
+        return claim_text(self)
+
+    def verify(
+        self, *, against: Gains | None = None, arithmetic: str = "flint"
+    ) -> VerificationReport:
+        """Check the claim, then every inequality exactly (rationals) or rigorously
+        (intervals).
+
+        In order: the certificate is well formed and of bounded size, its automaton is
+        exactly the one its rules, graph, parameters and ``value`` imply
+        (:mod:`~mapof_hybrid.certify.claims`), with ``against`` its modes are the
+        paper's for those gains, then every matrix inequality holds.
+
+        Parameters
+        ----------
+        against : Gains, optional
+            Also require the stored modes to be exactly ``block_matrix(gains, m)``
+            (2x2) or ``mode_matrices(gains)`` (4x4) as rationals of the floats.
+        arithmetic : {"flint", "fractions"}
+            python-flint (fmpq, Arb; default) or the reference Fraction / mpmath route.
 
         Raises
         ------
         CertificateError
-            With ``condition`` naming the first inequality that fails.
+            With ``condition`` naming the first check that fails.
         """
+        bk = backend(arithmetic)
+        A, P, bps = check_structure(self)
+        check_claim(self)
+        if against is not None:
+            check_against(self, A, against)
         n = 0
-        for label, kind, M in self.conditions():
-            ok = (
-                is_positive_definite(M)
-                if kind == "pd"
-                else is_positive_definite(_neg(M))
-                if kind == "nd"
-                else _negdef_interval(M)
-            )
+        for label, kind, M in self._inequalities(bk, A, P, bps):
+            if kind == "pd":
+                ok = bk.pd(M)
+            elif kind == "nd":
+                ok = bk.nd(M)
+            else:
+                ok = bk.jump_nd(*M)
             if not ok:
                 raise CertificateError(
                     f"certificate does not verify: {label} fails",
@@ -414,16 +279,24 @@ class DwellCertificate:
 
     # ..................................................................... JSON
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dictionary; matrices as ``"p/q"`` strings (exact)."""
+        """JSON-ready dictionary; matrices and times as ``"p/q"`` strings (exact)."""
 
         def fm(M: FMat) -> list[list[str]]:
             return [[str(v) for v in r] for r in M]
 
         return {
-            "format": "mapof_hybrid.DwellCertificate/1",
+            "format": FORMAT,
             "method": self.method,
             "quantity": self.quantity,
             "value": self.value,
+            "rules": self.rules,
+            "graph": None if self.graph is None else {
+                "modes": list(self.graph.modes),
+                "edges": [list(e) for e in sorted(self.graph.edges)],
+            },
+            "params": {k: str(v) if isinstance(v, Fraction) else v
+                       for k, v in self.params.items()},
+            "claim": self.claim,
             "lower_bound": self.lower_bound,
             "upper_bound": self.upper_bound,
             "witness": self.witness,
@@ -452,41 +325,23 @@ class DwellCertificate:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> DwellCertificate:
-        """Inverse of :meth:`to_dict`.
+        """Inverse of :meth:`to_dict`; every number is parsed with a size bound first.
 
         Raises
         ------
         CertificateError
-            Missing keys or a malformed entry.
+            ``condition="format"`` for missing keys or wrong types, ``"number"`` for a
+            number that is not finite or too large, ``"automaton"`` for invalid rules.
         """
         try:
-            aut = d["automaton"]
-            automaton = ClockAutomaton(
-                tuple(
-                    Location(x["name"], int(x["mode"]), Fraction(x["horizon"]), bool(x["tail"]))
-                    for x in aut["locations"]
-                ),
-                tuple(Edge(e["src"], e["dst"], Fraction(e["after"])) for e in aut["edges"]),
-                aut.get("description", ""),
-            )
-            return cls(
-                method=d["method"],
-                automaton=automaton,
-                A={int(k): to_fractions(v, f"A_{k}") for k, v in d["A"].items()},
-                P={k: tuple(to_fractions(M, f"P_{k}") for M in v) for k, v in d["P"].items()},
-                breakpoints={
-                    k: tuple(Fraction(t) for t in v) for k, v in d["breakpoints"].items()
-                },
-                value=float(d["value"]),
-                quantity=d.get("quantity", "minimum dwell time"),
-                lower_bound=d.get("lower_bound"),
-                upper_bound=d.get("upper_bound"),
-                witness=d.get("witness"),
-                solver_status=d.get("solver_status", "unknown"),
-                margin=float(d.get("margin", 0.0)),
-                notes=d.get("notes", ""),
-            )
-        except (KeyError, TypeError, ValueError, ZeroDivisionError) as exc:
+            return _from_dict(cls, d)
+        except MapofError as exc:
+            if isinstance(exc, CertificateError):
+                raise
+            raise CertificateError(f"malformed certificate: {exc}",
+                                   condition="automaton") from None
+        except (KeyError, TypeError, ValueError, ZeroDivisionError, AttributeError,
+                IndexError, RecursionError, OverflowError) as exc:
             raise CertificateError(
                 f"malformed certificate: {exc!r}", condition="format"
             ) from None
@@ -496,26 +351,112 @@ class DwellCertificate:
         """Load a certificate written by :meth:`to_json`."""
         try:
             d = json.loads(text)
-        except json.JSONDecodeError as exc:
+        except (json.JSONDecodeError, ValueError, RecursionError) as exc:
             raise CertificateError(f"not JSON: {exc}", condition="format") from None
         return cls.from_dict(d)
 
 
-def _gc_jump(E: list[list[Any]], P_dst: FMat, P_src: FMat) -> list[list[Any]]:
-    """Interval matrix ``E' P_dst E - P_src``."""
-    iv = _iv()
-    old = iv.prec
-    iv.prec = 120
-    try:
-        n = len(E)
-        Pd = [[_frac_iv(v) for v in r] for r in P_dst]
-        PE = [[sum((Pd[i][k] * E[k][j] for k in range(n)), iv.mpf(0)) for j in range(n)]
-              for i in range(n)]
-        M = [[sum((E[k][i] * PE[k][j] for k in range(n)), iv.mpf(0)) - _frac_iv(P_src[i][j])
-              for j in range(n)] for i in range(n)]
-        return M
-    finally:
-        iv.prec = old
+FORMAT = "mapof_hybrid.DwellCertificate/2"
+
+
+def _need(d: Any, key: str, kind: type | tuple[type, ...], where: str = "certificate") -> Any:
+    if not isinstance(d, Mapping) or key not in d:
+        raise CertificateError(f"malformed certificate: {where} lacks {key!r}",
+                               condition="format")
+    v = d[key]
+    if not isinstance(v, kind):
+        raise CertificateError(
+            f"malformed certificate: {where}[{key!r}] must be {kind}, got {type(v).__name__}",
+            condition="format",
+        )
+    return v
+
+
+def _opt_float(d: Mapping[str, Any], key: str) -> float | None:
+    v = d.get(key)
+    return None if v is None else finite(v, key)
+
+
+def _from_dict(cls: type[DwellCertificate], d: Mapping[str, Any]) -> DwellCertificate:
+    if not isinstance(d, Mapping):
+        raise CertificateError("malformed certificate: not a JSON object", condition="format")
+    fmt = d.get("format", FORMAT)
+    if fmt not in (FORMAT, "mapof_hybrid.DwellCertificate/1"):
+        raise CertificateError(f"unknown certificate format {fmt!r}", condition="format")
+    aut = _need(d, "automaton", Mapping)
+    locs = _need(aut, "locations", list, "automaton")
+    edges = _need(aut, "edges", list, "automaton")
+    if len(locs) > 64 or len(edges) > 64 * 64:
+        raise CertificateError("certificate too large: more than 64 locations",
+                               condition="automaton")
+    automaton = ClockAutomaton(
+        tuple(
+            Location(_need(x, "name", str, "location"), _need(x, "mode", int, "location"),
+                     rational(_need(x, "horizon", (str, int, float), "location"), "horizon"),
+                     bool(_need(x, "tail", bool, "location")))
+            for x in locs
+        ),
+        tuple(Edge(_need(e, "src", str, "edge"), _need(e, "dst", str, "edge"),
+                   rational(_need(e, "after", (str, int, float), "edge"), "guard"))
+              for e in edges),
+        str(aut.get("description", "")),
+    )
+    g = d.get("graph")
+    graph = None
+    if g is not None:
+        modes = _need(g, "modes", list, "graph")
+        ge = _need(g, "edges", list, "graph")
+        if len(modes) > 64 or len(ge) > 64 * 64 or any(
+            not isinstance(e, list) or len(e) != 2 for e in ge
+        ):
+            raise CertificateError("malformed certificate: graph", condition="format")
+        graph = SwitchingGraph(tuple(int(m) for m in modes),
+                               frozenset((int(i), int(j)) for i, j in ge))
+    params_raw = d.get("params", {})
+    if not isinstance(params_raw, Mapping):
+        raise CertificateError("malformed certificate: params", condition="format")
+    params = {str(k): v if isinstance(v, int) and not isinstance(v, bool)
+              else rational(v, f"params[{k}]") for k, v in params_raw.items()}
+    A_raw = _need(d, "A", Mapping)
+    P_raw = _need(d, "P", Mapping)
+    bp_raw = _need(d, "breakpoints", Mapping)
+    if len(A_raw) > 64 or len(P_raw) > 64 or len(bp_raw) > 64:
+        raise CertificateError("certificate too large", condition="format")
+    from .claims import matrix
+
+    def mats(v: Any, k: str) -> tuple[FMat, ...]:
+        if not isinstance(v, list) or len(v) > 1025:
+            raise CertificateError(f"malformed certificate: P[{k!r}] must be a list of "
+                                   "matrices", condition="shape")
+        return tuple(matrix(M, f"P_{k}") for M in v)
+
+    def times(v: Any, k: str) -> tuple[Fraction, ...]:
+        if not isinstance(v, list) or len(v) > 1025:
+            raise CertificateError(f"malformed certificate: breakpoints[{k!r}] must be a list",
+                                   condition="breakpoints")
+        return tuple(rational(t, f"breakpoint of {k}") for t in v)
+
+    witness = d.get("witness")
+    if witness is not None and not isinstance(witness, dict):
+        raise CertificateError("malformed certificate: witness", condition="format")
+    return cls(
+        method=_need(d, "method", str),
+        automaton=automaton,
+        A={int(k): matrix(v, f"A_{k}") for k, v in A_raw.items()},
+        P={str(k): mats(v, str(k)) for k, v in P_raw.items()},
+        breakpoints={str(k): times(v, str(k)) for k, v in bp_raw.items()},
+        value=finite(_need(d, "value", (int, float)), "value"),
+        quantity=str(d.get("quantity", "minimum dwell time")),
+        lower_bound=_opt_float(d, "lower_bound"),
+        upper_bound=_opt_float(d, "upper_bound"),
+        witness=witness,
+        solver_status=str(d.get("solver_status", "unknown")),
+        margin=finite(d.get("margin", 0.0), "margin"),
+        notes=str(d.get("notes", "")),
+        rules=str(d.get("rules", "dwell")),
+        graph=graph,
+        params=params,
+    )
 
 
 def verify_witness(

@@ -23,7 +23,7 @@ from mapof_hybrid.certify.lmi import (
     min_dwell_time,
     min_recovery_dwell,
 )
-from mapof_hybrid.certify.switching_graph import dwell_automaton, mapof_graph
+from mapof_hybrid.certify.switching_graph import SwitchingGraph, dwell_automaton, mapof_graph
 from mapof_hybrid.certify.verify import DwellCertificate, to_fractions
 from mapof_hybrid.errors import CertificateError, ParameterError
 from mapof_hybrid.model.modes import block_matrix, mode_matrices
@@ -174,17 +174,86 @@ def test_no_dwell_time_within_range():
 def test_solver_failure_is_a_certificate_error(monkeypatch):
     import cvxpy as cp
 
+    import mapof_hybrid.certify.cvx_model as cvx_model
+
     def broken(prob):
         raise cp.error.SolverError("injected failure")
 
-    monkeypatch.setattr(lmi, "_solve_problem", broken)
+    monkeypatch.setattr(cvx_model, "_solve_problem", broken)
     with pytest.raises(CertificateError, match="injected failure") as exc:
-        min_dwell_time(PAIR_1)
+        min_dwell_time(PAIR_1, route="reference")
     assert exc.value.status == "solver_error"
 
 
-def test_lying_solver_never_yields_a_certificate(monkeypatch):
-    real = lmi._solve_problem
+def _fake_clarabel(kind):
+    """A Clarabel stand-in: raises, fails, or claims success with NaN / inf / garbage."""
+    import mapof_hybrid.certify.conic as conic
+
+    real = conic._clarabel_solve
+
+    def fake(P, q, A, b, cones):
+        if kind == "raise":
+            raise RuntimeError("injected crash")
+        if kind == "fail":
+            return "NumericalError", np.zeros(len(q))
+        status, x = real(P, q, A, b, cones)
+        if kind == "nan":
+            x = x.copy()
+            x[1] = np.nan
+        elif kind == "inf":
+            x = x.copy()
+            x[-1] = np.inf
+        elif kind == "identity":  # keep the margin, replace every P by I
+            x = x.copy()
+            x[1:] = np.tile([1.0, 0.0, 1.0], (len(x) - 1) // 3)
+        return status, x
+
+    return fake
+
+
+@pytest.mark.parametrize("kind", ["raise", "fail", "nan", "inf"])
+@pytest.mark.parametrize("fn", ["dwell", "recovery", "certify"])
+def test_solver_faults_are_certificate_errors(monkeypatch, kind, fn):
+    import mapof_hybrid.certify.conic as conic
+
+    monkeypatch.setattr(conic, "_clarabel_solve", _fake_clarabel(kind))
+    with pytest.raises(CertificateError) as exc:
+        if fn == "dwell":
+            min_dwell_time(PAIR_1, tol=0.1, lower_bound=False)
+        elif fn == "recovery":
+            min_recovery_dwell(GAINS, T_D1=1.6, T_t=0.5, segments=2, tol=0.5, T_max=8.0,
+                               lower_bound=False)
+        else:
+            certify(PAIR_1, dwell_automaton(SwitchingGraph.complete((1, 2)), 1.0), segments=2)
+    assert not isinstance(exc.value, ParameterError)
+    want = {"raise": "solver_error", "fail": "NumericalError", "nan": "optimal",
+            "inf": "optimal"}[kind]
+    assert exc.value.status is not None and exc.value.status.startswith(want), exc.value.status
+
+
+def test_reference_route_nan_is_a_certificate_error(monkeypatch):
+    import mapof_hybrid.certify.cvx_model as cvx_model
+
+    real = cvx_model._solve_problem
+
+    def nan(prob):
+        real(prob)
+        for v in prob.variables():
+            if v.shape == (2, 2):
+                v.save_value(np.full((2, 2), np.nan))  # bypass cvxpy's own check
+
+    monkeypatch.setattr(cvx_model, "_solve_problem", nan)
+    with pytest.raises(CertificateError) as exc:
+        min_dwell_time(PAIR_2, tol=0.1, lower_bound=False, route="reference")
+    assert not isinstance(exc.value, ParameterError) and exc.value.status == "optimal"
+
+
+@pytest.mark.parametrize("route", ["fast", "reference"])
+def test_lying_solver_never_yields_a_certificate(monkeypatch, route):
+    import mapof_hybrid.certify.conic as conic
+    import mapof_hybrid.certify.cvx_model as cvx_model
+
+    real = cvx_model._solve_problem
 
     def lying(prob):
         real(prob)
@@ -192,19 +261,63 @@ def test_lying_solver_never_yields_a_certificate(monkeypatch):
             if v.shape == (2, 2):
                 v.value = np.array([[1.0, 0.0], [0.0, 1.0]])
 
-    monkeypatch.setattr(lmi, "_solve_problem", lying)
+    monkeypatch.setattr(cvx_model, "_solve_problem", lying)
+    monkeypatch.setattr(conic, "_clarabel_solve", _fake_clarabel("identity"))
     with pytest.raises(CertificateError) as exc:
-        min_dwell_time(PAIR_2, tol=0.1, lower_bound=False)
+        min_dwell_time(PAIR_2, tol=0.1, lower_bound=False, route=route)
     # the failure reported is a verification condition, not solver infeasibility
     assert exc.value.condition not in (None, "feasibility", "solve")
     assert exc.value.condition.startswith(("flow", "jump", "P_"))
 
 
 def test_cvxpy_missing(monkeypatch):
+    """The reference route needs cvxpy; the fast route does not."""
     monkeypatch.setitem(sys.modules, "cvxpy", None)
     with pytest.raises(CertificateError, match="cvxpy is not installed") as exc:
-        min_dwell_time(PAIR_1)
+        min_dwell_time(PAIR_1, route="reference")
     assert exc.value.status == "not installed"
+    assert min_dwell_time(PAIR_1, tol=1e-2, lower_bound=False).value > 0.5
+
+
+@pytest.mark.parametrize("method", ["expm", "pwl"])
+def test_fast_and_reference_routes_agree_within_tol(method):
+    """Same problem, two solver routes: brackets equal up to the bisection tolerance."""
+    tol = 1e-3
+    kw = dict(tol=tol, method=method, segments=4, lower_bound=False)
+    fast = min_dwell_time(PAIR_1, **kw)
+    ref = min_dwell_time(PAIR_1, route="reference", **kw)
+    assert abs(fast.value - ref.value) <= tol
+    fast.verify(arithmetic="fractions")
+    ref.verify()
+
+
+def test_fast_and_reference_routes_agree_recovery_dwell():
+    tol = 1e-2
+    kw = dict(T_D1=1.6, T_t=0.5, segments=4, tol=tol, lower_bound=False)
+    fast = min_recovery_dwell(GAINS, **kw)
+    ref = min_recovery_dwell(GAINS, route="reference", **kw)
+    assert abs(fast.value - ref.value) <= tol
+
+
+def test_common_lyapunov_probe_takes_one_step():
+    steps = []
+    cqlf = [[[-1, 0], [0, -2]], [[-2, 1], [0, -1]]]
+    c = min_dwell_time(cqlf, tol=1e-4, lower_bound=False, progress=steps.append)
+    assert len(steps) == 1 and c.value == pytest.approx(1e-4)
+    ref = min_dwell_time(cqlf, tol=1e-4, lower_bound=False, route="reference")
+    assert abs(ref.value - c.value) <= 1e-4
+
+
+@pytest.mark.parametrize("bad, match", [
+    ([[[1j, 0], [0, -1]]], "real matrix"),
+    ([[[0, 1], [-1, -1]], [[0, 1], [np.nan, -1]]], "finite"),
+    ([[[0, 1, 2], [-1, -1, 0]]], "square"),
+    ([[["a", "b"], ["c", "d"]]], "real square matrix"),
+    ("not matrices", "sequence or mapping"),
+])
+def test_bad_matrices_are_parameter_errors(bad, match):
+    with pytest.raises(ParameterError, match=match):
+        min_dwell_time(bad)
 
 
 def test_solver_certificate_verifies_in_process_without_cvxpy(tmp_path):

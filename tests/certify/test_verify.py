@@ -49,6 +49,8 @@ def hand_pwl() -> DwellCertificate:
         P={"1": (I2, _scaled(2)), "2": (I2, _scaled(2))},
         breakpoints={k: bp[k] for k in bp},
         value=1.0,
+        rules="dwell",
+        graph=SwitchingGraph.complete((1, 2)),
     )
 
 
@@ -62,6 +64,8 @@ def hand_expm() -> DwellCertificate:
         P={"1": (I2,), "2": (I2,)},
         breakpoints={"1": (F(0),), "2": (F(0),)},
         value=1.0,
+        rules="dwell",
+        graph=SwitchingGraph.complete((1, 2)),
     )
 
 
@@ -112,6 +116,7 @@ def test_expm_enclosure_rotation_closed_form():
 def test_hand_certificates_verify(make):
     cert = make()
     rep = cert.verify()
+    assert cert.verify(arithmetic="fractions") == rep
     # pwl: 2 locations x (2 P + 2 flow + 1 tail) + 2 edges x 1 vertex = 12
     # expm: 2 locations x (P + Lyapunov) + 2 edges = 6
     assert rep.n_conditions == (12 if cert.method == "pwl" else 6)
