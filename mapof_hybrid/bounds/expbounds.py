@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -405,14 +406,17 @@ def lyapunov_bound(A: ArrayLike, c: float) -> TransientBound:
         Solver failure, infeasibility (e.g. ``c`` below the spectral abscissa),
         or a returned P that fails re-verification.
     """
-    import cvxpy as cp
-
     A_ = _as_square(A)
     c_ = _rate(c)
     kf = kronecker_factor(A_)
     if kf is not None:
         A_ = kf[0]
     n = A_.shape[0]
+    if n == 2:  # the paper's blocks: Clarabel directly, without importing cvxpy (~1 s)
+        status, Pv = _lyapunov_sdp_2x2(A_, c_)
+        return _checked_lyapunov(A_, c_, Pv, status)
+    import cvxpy as cp
+
     P = cp.Variable((n, n), symmetric=True)
     g = cp.Variable()
     lmi = A_.T @ P + P @ A_ - 2.0 * c_ * P
@@ -433,7 +437,56 @@ def lyapunov_bound(A: ArrayLike, c: float) -> TransientBound:
             f"Lyapunov SDP for c={c_!r} not solved (status {prob.status})",
             status=str(prob.status),
         )
-    Pv = 0.5 * (P.value + P.value.T)
+    return _checked_lyapunov(A_, c_, P.value, str(prob.status))
+
+
+def _lyapunov_sdp_2x2(A: NDArray[np.float64], c: float) -> tuple[str, Any]:
+    """The SDP of :func:`lyapunov_bound` for a 2x2 ``A`` through Clarabel's own API:
+    ``[[a, b], [b, d]] >= 0`` iff ``(a + d, a - d, 2 b)`` is in the second-order cone.
+    Variables ``(p11, p12, p22, g)``; returns (cvxpy-style status, P or None)."""
+    import clarabel
+    import scipy.sparse as sp
+
+    W = np.array([[[1.0, 0.0], [0.0, 1.0]], [[1.0, 0.0], [0.0, -1.0]],
+                  [[0.0, 1.0], [1.0, 0.0]]])
+    basis = [np.array([[1.0, 0.0], [0.0, 0.0]]), np.array([[0.0, 1.0], [1.0, 0.0]]),
+             np.array([[0.0, 0.0], [0.0, 1.0]])]
+    eye = np.eye(2)
+    # each cone: S(x) = S0 + sum_v x_v S_v >= 0; Clarabel's s = b - A x
+    cones_S = [
+        (-eye, [B for B in basis] + [0 * eye]),  # P - I
+        (0 * eye, [-B for B in basis] + [eye]),  # g I - P
+        (0 * eye, [-(A.T @ B + B @ A - 2.0 * c * B) for B in basis] + [0 * eye]),
+    ]
+    rows_A, rows_b = [], []
+    for S0, Sv in cones_S:
+        rows_b.append(np.einsum("rij,ij->r", W, S0))
+        rows_A.append(-np.stack([np.einsum("rij,ij->r", W, M) for M in Sv], axis=1))
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    q = np.array([0.0, 0.0, 0.0, 1.0])
+    try:
+        sol = clarabel.DefaultSolver(sp.csc_matrix((4, 4)), q, sp.csc_matrix(np.vstack(rows_A)),
+                                     np.concatenate(rows_b), [clarabel.SecondOrderConeT(3)] * 3,
+                                     settings).solve()
+    except Exception as exc:  # noqa: BLE001 - any solver fault is reported, never raw
+        raise CertificateError(f"Lyapunov SDP failed: {exc}", status="error") from None
+    status = {"Solved": "optimal", "AlmostSolved": "optimal_inaccurate"}.get(
+        str(sol.status), str(sol.status))
+    if status not in ("optimal", "optimal_inaccurate"):
+        raise CertificateError(
+            f"Lyapunov SDP for c={c!r} not solved (status {status})", status=status,
+        )
+    x = np.asarray(sol.x, dtype=float)
+    return status, np.array([[x[0], x[1]], [x[1], x[2]]])
+
+
+def _checked_lyapunov(A_: NDArray[np.float64], c_: float, P: Any, status: str) -> TransientBound:
+    """Re-verify a solver's ``P`` without the solver and build the bound."""
+    if P is None or not np.all(np.isfinite(P)):
+        raise CertificateError(f"Lyapunov SDP for c={c_!r} returned no finite P",
+                               status=status)
+    Pv = 0.5 * (P + P.T)
     ev = np.linalg.eigvalsh(Pv)
     L = A_.T @ Pv + Pv @ A_ - 2.0 * c_ * Pv
     worst = float(np.max(np.linalg.eigvalsh(0.5 * (L + L.T))))
@@ -441,7 +494,7 @@ def lyapunov_bound(A: ArrayLike, c: float) -> TransientBound:
         raise CertificateError(
             f"Lyapunov P fails re-verification: min eig P = {ev[0]!r}, "
             f"max eig(A'P + PA - 2cP) = {worst!r}",
-            status=str(prob.status),
+            status=status,
             condition="A'P + PA - 2cP <= 0",
         )
     return TransientBound(0.5 * math.log(float(ev[-1] / ev[0])), c_, "lyapunov", None,

@@ -228,11 +228,14 @@ def check_structure(c: DwellCertificate) -> tuple[dict[int, FMat], dict[str, tup
             raise _fail("shape", f"{loc.name}: need one matrix per breakpoint ({len(bp)})")
         P[loc.name] = tuple(matrix(M, f"P_{loc.name}[{k}]", n) for k, M in enumerate(raw_P))
         bps[loc.name] = bp
+    return A, P, bps
+
+
+def _check_bracket(c: DwellCertificate) -> None:
     if c.lower_bound is not None and c.lower_bound > c.value:
         raise _fail("bracket", f"lower_bound {c.lower_bound} exceeds value {c.value}")
     if c.upper_bound is not None and c.upper_bound < c.value:
         raise _fail("bracket", f"upper_bound {c.upper_bound} is below value {c.value}")
-    return A, P, bps
 
 
 def _graph(c: DwellCertificate) -> SwitchingGraph:
@@ -283,6 +286,8 @@ def expected_automaton(c: DwellCertificate) -> ClockAutomaton | None:
             raise _fail("value", f"value {c.value} is not the largest mode dwell "
                         f"{float(max(Ts.values()))}")
         return dwell_automaton(g, Ts)
+    if value < _param(c, "T_D1"):
+        raise _fail("value", f"T_D2 = {c.value} s is below T_D1 = {float(_param(c, 'T_D1'))} s")
     return mapof_automaton(T_D1=_param(c, "T_D1"), T_D2=value, T_t=_param(c, "T_t"),
                            rules=base, graph=g)
 
@@ -296,8 +301,12 @@ def check_claim(c: DwellCertificate) -> None:
         raise
     except MapofError as exc:
         raise _fail("rules", f"the claim does not define valid rules: {exc}") from None
-    if want is None:
-        return
+    if want is not None:
+        _check_automaton(c, want)
+    _check_bracket(c)
+
+
+def _check_automaton(c: DwellCertificate, want: ClockAutomaton) -> None:
     have = c.automaton
     if set(have.locations) != set(want.locations):
         raise _fail("value", f"the locations {sorted(map(_loc, have.locations))} are not those "

@@ -174,11 +174,20 @@ class _Certifier:
             raise ParameterError("method 'expm' handles stable modes only; use 'pwl'")
         self.steps += 1
         status, t, Ps = self._solve(aut)
-        ok = status in ("optimal", "optimal_inaccurate") and t >= T_MIN_MARGIN
+        self.last_failure = None
+        out = self._certificate(aut, value, quantity, claim, status, t, Ps)
         if self.progress is not None:
+            verdict = ("certified" if out is not None else
+                       f"not certified ({self.last_failure.condition})"
+                       if self.last_failure is not None else "not certified")
             self.progress(f"{quantity} = {value:.6g} s: step {self.steps}, solver {status}, "
-                          f"{'candidate' if ok else 'infeasible'}")
-        if not ok:
+                          f"{verdict}")
+        return out
+
+    def _certificate(self, aut: ClockAutomaton, value: float, quantity: str,
+                     claim: Mapping[str, Any] | None, status: str, t: float,
+                     Ps: dict[str, list[Array]]) -> DwellCertificate | None:
+        if status not in ("optimal", "optimal_inaccurate") or not t >= T_MIN_MARGIN:
             self.last_failure = CertificateError(
                 f"no certificate at {quantity} = {value:.6g} s: solver status {status}, "
                 f"margin {t:.3g}",
@@ -282,6 +291,7 @@ def _bisect(
     *,
     smallest: bool,
     probe: bool = False,
+    known: DwellCertificate | None = None,
 ) -> DwellCertificate | None:
     """Bisection on a dwell parameter; every accepted point is a verified certificate.
 
@@ -291,13 +301,14 @@ def _bisect(
     boundary between accepted and rejected points. ``probe`` (``smallest`` only): try
     ``lo + tol`` first and stop there if it certifies (the answer is then within
     ``tol`` of ``lo``: one step instead of ~log2((hi - lo) / tol) when, e.g., a common
-    Lyapunov function exists); otherwise the bisection runs unchanged.
+    Lyapunov function exists); otherwise the bisection runs unchanged. ``known``: the
+    certificate at ``hi`` (``smallest``), already computed.
     """
     if probe and smallest and lo + tol < hi:
         first = check(lo + tol)
         if first is not None:
             return first
-    good = check(hi if smallest else lo)
+    good = known if known is not None else check(hi if smallest else lo)
     if good is None:
         return None
     while hi - lo > tol:
@@ -574,8 +585,30 @@ def min_recovery_dwell(
     def make(T: float) -> ClockAutomaton:
         return mapof_automaton(T_D1=T_D1, T_D2=max(T, T_D1), T_t=T_t, rules=rules, graph=graph)
 
-    cert = _bisect(lambda T: run(make(T), max(T, T_D1), q, claim), T_D1, T_max, tol,
-                   smallest=True)
+    def check(T: float) -> DwellCertificate | None:
+        return run(make(T), max(T, T_D1), q, claim)
+
+    early: tuple[float | None, Any] | None = None
+    cert = None
+    if route == "fast" and lower_bound:
+        # bracket from the lower bound: no T_D2 below a rigorously divergent signal's
+        # dwell can be certified, so search [lb, lb + d 2^k] geometrically, then bisect
+        if progress is not None:
+            progress("lower bound: searching destabilising periodic signals")
+        early = critical_dwell(make, A, kind="min", theta_ref=T_D1, max_len=3)
+        lb0, wit0 = early
+        w0 = _witness_dict(wit0, A, make, T_D1)
+        if lb0 is not None and T_D1 < lb0 < T_max and w0 is not None and w0["rigorous"]:
+            lo, d = lb0, 0.25 * lb0
+            while cert is None and lo < T_max:
+                hi = min(lo + d, T_max)
+                cert = check(hi)
+                if cert is None:
+                    lo, d = hi, 2.0 * d
+            if cert is not None:
+                cert = _bisect(check, lo, hi, tol, smallest=True, known=cert)
+    if cert is None:
+        cert = _bisect(check, T_D1, T_max, tol, smallest=True)
     if cert is None:
         why = ""
         lb, wit = critical_dwell(make, A, kind="min", theta_ref=T_D1, max_len=2)
@@ -590,9 +623,11 @@ def min_recovery_dwell(
             condition=run.last_failure.condition if run.last_failure else None,
         )
     if lower_bound:
-        if progress is not None:
-            progress("lower bound: searching destabilising periodic signals")
-        lb, wit = critical_dwell(make, A, kind="min", theta_ref=cert.value, max_len=3)
+        if early is None:
+            if progress is not None:
+                progress("lower bound: searching destabilising periodic signals")
+            early = critical_dwell(make, A, kind="min", theta_ref=cert.value, max_len=3)
+        lb, wit = early
         cert = replace(cert, lower_bound=0.0 if lb is None else lb,
                        witness=_witness_dict(wit, A, make, cert.value))
     return cert

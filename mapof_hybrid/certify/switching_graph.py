@@ -362,6 +362,17 @@ def _expm_batch(A: Array, ts: Array) -> Array:
     return np.asarray(expm(A[None, :, :] * ts[:, None, None]))
 
 
+def _spectral_radius(M: Array) -> Array:
+    """Spectral radius of each matrix of a stack (..., n, n); closed form for 2x2
+    (``|tr/2 +- sqrt(tr^2/4 - det)|``, ~10x faster than ``eigvals`` on a batch)."""
+    if M.shape[-1] != 2:
+        return np.asarray(np.max(np.abs(np.linalg.eigvals(M)), axis=-1))
+    h = 0.5 * (M[..., 0, 0] + M[..., 1, 1])
+    det = M[..., 0, 0] * M[..., 1, 1] - M[..., 0, 1] * M[..., 1, 0]
+    sq = np.sqrt((h * h - det).astype(complex))
+    return np.maximum(np.abs(h + sq), np.abs(h - sq))
+
+
 def _window(A_list: Sequence[Array]) -> float:
     """One rotation period of the fastest oscillating mode, or 1 s: the span over which
     the monodromy matrix's direction changes most."""
@@ -413,7 +424,7 @@ def destabilizing_witness(
         prod = Es[0]
         for E in Es[1:]:
             prod = np.einsum("bij,ajk->abik", E, prod).reshape(-1, *E.shape[1:])
-        rho = np.max(np.abs(np.linalg.eigvals(prod)), axis=-1)
+        rho = _spectral_radius(prod)
         shape = [len(gr) for gr in grids]  # first visit = slowest axis of prod
 
         def f(t: Array, mats: list[Array] = mats) -> float:
@@ -519,7 +530,7 @@ def critical_dwell(
             for A, gr in zip(mats[1:], grids[1:], strict=True):
                 E = _expm_batch(A, gr)
                 prod = np.einsum("bij,ajk->abik", E, prod).reshape(-1, *E.shape[1:])
-            rho = np.max(np.abs(np.linalg.eigvals(prod)), axis=-1)
+            rho = _spectral_radius(prod)
             # prod is flattened with the first visit's grid as the slowest axis
             mesh = np.stack(np.meshgrid(*grids, indexing="ij"), axis=-1)
             mesh = mesh.reshape(-1, len(walk))

@@ -1,18 +1,22 @@
-"""Subcommand ``certify``: LMI dwell-time certificates."""
+"""Subcommand ``certify``: LMI dwell-time certificates, and checking saved ones."""
 
 from __future__ import annotations
 
 import argparse
+import json
+from pathlib import Path
 from typing import Any
 
 from ._common import add_gain_arguments, gains_from_args, write_json
+from ._progress import add_quiet_argument, step_printer
 
 
 def _add_certify(sub: Any) -> None:
     p = sub.add_parser(
         "certify",
         help="LMI dwell-time certificates for T_D1 and T_D2, verified without the solver, "
-        "with lower bounds, beside the paper's formulas (Eq. 27, 28, 37)",
+        "with lower bounds, beside the paper's formulas (Eq. 27, 28, 37); or --verify a "
+        "saved certificate file",
     )
     add_gain_arguments(p)
     p.add_argument("--T-t", dest="T_t", type=float, default=None,
@@ -24,14 +28,63 @@ def _add_certify(sub: Any) -> None:
     p.add_argument("--rules", choices=["corollary1", "theorem1", "eq11"], default="corollary1",
                    help="switching rules for T_D2 (see switching_graph.mapof_automaton)")
     p.add_argument("--json", metavar="FILE", help="also write values and certificates as JSON")
+    p.add_argument("--verify", metavar="FILE.json",
+                   help="check a saved certificate (or the certificates of a certify --json "
+                   "file) without the solver; with --gains/--k-* also check that its modes "
+                   "are those of the gains")
+    p.add_argument("--route", choices=["fast", "reference"], default="fast",
+                   help="solver route: fast (Clarabel API, second-order cones, python-flint "
+                   "verification; default) or reference (cvxpy model, Fraction/mpmath)")
+    add_quiet_argument(p)
+
+
+def _gains_given(args: argparse.Namespace) -> bool:
+    return args.gains is not None or any(
+        getattr(args, k) is not None for k in ("k_eta", "k_zeta", "k_d", "k_g")
+    )
+
+
+def _cmd_verify(args: argparse.Namespace) -> int:
+    from ..certify.verify import DwellCertificate
+    from ..errors import CertificateError, MapofError
+
+    path = Path(args.verify)
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise MapofError(f"cannot read {path}: {exc}") from None
+    try:
+        d = json.loads(text)
+    except (json.JSONDecodeError, RecursionError, ValueError) as exc:
+        raise CertificateError(f"{path}: not JSON: {exc}", condition="format") from None
+    if isinstance(d, dict) and isinstance(d.get("certificates"), dict):
+        items = list(d["certificates"].items())
+    else:
+        items = [(path.name, d)]
+    against = gains_from_args(args) if _gains_given(args) else None
+    for name, c in items:
+        try:
+            cert = DwellCertificate.from_dict(c)
+            rep = cert.verify(against=against)
+        except CertificateError as exc:
+            raise CertificateError(f"{path}: certificate {name!r} rejected: {exc}",
+                                   status=exc.status, condition=exc.condition) from None
+        kind = "exact" if rep.exact else "exact + interval"
+        print(f"{name}: verified ({rep.n_conditions} conditions, {kind}"
+              f"{', modes match the gains' if against is not None else ''})")
+        print(f"  claim: {cert.claim}")
+    return 0
 
 
 def _cmd_certify(args: argparse.Namespace) -> int:
+    if args.verify:
+        return _cmd_verify(args)
     from ..studies.compare import compare_dwell_times
 
     gains = gains_from_args(args)
     cmp = compare_dwell_times(
-        gains, T_t=args.T_t, T_D1=args.T_D1, segments=args.segments, rules=args.rules
+        gains, T_t=args.T_t, T_D1=args.T_D1, segments=args.segments, rules=args.rules,
+        progress=step_printer(args), route=args.route,
     )
     out = cmp.as_dict()
     T_t, K = cmp.T_t, cmp.segments
@@ -57,7 +110,8 @@ def _cmd_certify(args: argparse.Namespace) -> int:
         seq = ", ".join(f"{n} {t:.3f} s" for n, t in zip(w["locations"], w["dwells"],
                                                           strict=True))
         print(f"T_D2 witness: {seq} (rho = {w['spectral_radius']:.6f})")
-    print("each certificate re-verified in exact rational / interval arithmetic")
+    print("each certificate re-verified in exact rational / interval arithmetic, its claim "
+          "(rules, graph, value) checked; check a saved file with certify --verify FILE")
     if args.json:
         write_json(args.json, out)
     return 0

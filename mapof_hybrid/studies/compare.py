@@ -15,6 +15,7 @@ Briat (2015) for the clock-dependent conditions.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -80,6 +81,8 @@ def compare_dwell_times(
     rules: str = "corollary1",
     rho: float | None = None,
     mu: float | None = None,
+    progress: Callable[[str], None] | None = None,
+    route: str = "fast",
 ) -> DwellComparison:
     """Compute the comparison for any gains.
 
@@ -98,6 +101,10 @@ def compare_dwell_times(
     rho, mu : float, optional
         Margin ``rho`` and minimum distance ``mu`` of Eq. (26)-(28); default the
         paper's 0.1 and 0.05 m.
+    progress : callable, optional
+        Called with a one-line description after every bisection step.
+    route : {"fast", "reference"}
+        Solver route of the certificates (:data:`mapof_hybrid.certify.lmi.ROUTES`).
 
     Returns
     -------
@@ -122,9 +129,18 @@ def compare_dwell_times(
     rep = dwell_report(gains, geometry, rho, mu, T_t=T_t).by_label
     pap, tig = rep.get("paper"), rep.get("tight")
     stable = {m: block_matrix(gains, m) for m in (1, 2, 3)}
-    c1 = min_dwell_time(stable, method="expm", tol=1e-4)
-    c1_pwl = min_dwell_time(stable, method="pwl", segments=segments, tol=1e-4, lower_bound=False)
-    c2 = min_recovery_dwell(gains, T_D1=T_D1_used, T_t=T_t, segments=segments, rules=rules)
+    def tag(label: str) -> Callable[[str], None] | None:
+        if progress is None:
+            return None
+        say = progress
+        return lambda step: say(f"{label}: {step}")
+
+    c1 = min_dwell_time(stable, method="expm", tol=1e-4, progress=tag("T_D1 expm"),
+                        route=route)
+    c1_pwl = min_dwell_time(stable, method="pwl", segments=segments, tol=1e-4, lower_bound=False,
+                            progress=tag("T_D1 pwl"), route=route)
+    c2 = min_recovery_dwell(gains, T_D1=T_D1_used, T_t=T_t, segments=segments, rules=rules,
+                            progress=tag("T_D2"), route=route)
     eq = "T_D2_theorem" if rules == "theorem1" else "T_D2_corollary"
     return DwellComparison(
         gains=gains,

@@ -221,7 +221,7 @@ def test_solver_faults_are_certificate_errors(monkeypatch, kind, fn):
         if fn == "dwell":
             min_dwell_time(PAIR_1, tol=0.1, lower_bound=False)
         elif fn == "recovery":
-            min_recovery_dwell(GAINS, T_D1=1.6, T_t=0.5, segments=2, tol=0.5, T_max=8.0,
+            min_recovery_dwell(GAINS, T_D1=1.6, T_t=0.5, segments=4, tol=0.5, T_max=8.0,
                                lower_bound=False)
         else:
             certify(PAIR_1, dwell_automaton(SwitchingGraph.complete((1, 2)), 1.0), segments=2)
