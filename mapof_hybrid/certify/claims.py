@@ -359,8 +359,10 @@ def claim_text(c: DwellCertificate) -> str:
     graph = ""
     if isinstance(c.graph, SwitchingGraph):
         graph = f" on the graph {sorted(c.graph.edges)}" if suffix else " (default graph)"
+    params = ", ".join(f"{k} = {float(v):.6g}" if isinstance(v, Fraction) else f"{k} = {v}"
+                       for k, v in (c.params.items() if isinstance(c.params, Mapping) else ()))
     if base == "fixed":
         return ("x' = A_sigma x is exponentially stable under the given rules "
                 f"({c.automaton.description})")
     return (f"x' = A_sigma x is exponentially stable under the {base} rules{graph} with "
-            f"{c.quantity} = {c.value:.6g} s, params {dict(c.params)}")
+            f"{c.quantity} = {c.value:.6g} s" + (f" ({params})" if params else ""))

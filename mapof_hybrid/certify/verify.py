@@ -234,6 +234,7 @@ class DwellCertificate:
         check_claim(self)
         if against is not None:
             check_against(self, A, against)
+        _check_witness(self, A)
         n = 0
         for label, kind, M in self._inequalities(bk, A, P, bps):
             if kind == "pd":
@@ -359,6 +360,51 @@ class DwellCertificate:
 FORMAT = "mapof_hybrid.DwellCertificate/2"
 
 
+def _check_witness(c: DwellCertificate, A: Mapping[int, FMat]) -> None:
+    """A lower (upper) bound comes with its destabilising signal: the bound is one of the
+    signal's dwells, and a signal marked ``rigorous`` is re-proved divergent
+    (``condition="witness"``)."""
+    bound = c.lower_bound if c.upper_bound is None else c.upper_bound
+    w = c.witness
+    if w is None:
+        if bound not in (None, 0.0):
+            raise CertificateError(f"certificate rejected (witness): the bound {bound} s "
+                                   "comes without its destabilising signal",
+                                   condition="witness")
+        return
+    try:
+        locs, dwells, rig = list(w["locations"]), list(w["dwells"]), w.get("rigorous", False)
+        if not 1 <= len(locs) == len(dwells) <= 16 or not all(isinstance(x, str) for x in locs):
+            raise ValueError("locations and dwells must be equal-length lists (1 to 16)")
+        ts = [finite(t, "witness dwell", bound=1e6) for t in dwells]
+        modes = [c.automaton.location(x).mode for x in locs]
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        raise CertificateError(f"certificate rejected (witness): malformed signal: {exc}",
+                               condition="witness") from None
+    if bound is None or float(bound) not in ts:
+        raise CertificateError(f"certificate rejected (witness): the bound {bound} is not a "
+                               f"dwell of the signal {ts}", condition="witness")
+    if rig is True and not verify_witness(A, modes, ts):
+        raise CertificateError("certificate rejected (witness): the signal marked rigorous "
+                               "is not proved divergent", condition="witness")
+
+
+def _witness_arb(bk: Any, mats: Mapping[int, FMat], modes: Sequence[int],
+                 times: Sequence[Fraction]) -> bool:
+    """:func:`verify_witness` with Arb balls (comparisons of balls are certain-only)."""
+    fl = bk.fl
+    with fl.ctx.workprec(120):
+        M = fl.arb_mat([[1, 0], [0, 1]])
+        for m, tq in zip(modes, times, strict=True):
+            E = (fl.arb_mat(bk.mat(mats[m])) * fl.arb(fl.fmpq(tq.numerator, tq.denominator)))
+            M = E.exp() * M
+        s, d = M[0, 0] + M[1, 1], M.det()
+        if abs(s) / 2 > 1 or (abs(d) > 1):
+            return True
+        disc = s * s - 4 * d
+        return bool(disc >= 0 and (abs(s) + disc.sqrt()) / 2 > 1)
+
+
 def _need(d: Any, key: str, kind: type | tuple[type, ...], where: str = "certificate") -> Any:
     if not isinstance(d, Mapping) or key not in d:
         raise CertificateError(f"malformed certificate: {where} lacks {key!r}",
@@ -460,7 +506,8 @@ def _from_dict(cls: type[DwellCertificate], d: Mapping[str, Any]) -> DwellCertif
 
 
 def verify_witness(
-    A: Mapping[int, Any], modes: Sequence[int], dwells: Sequence[float]
+    A: Mapping[int, Any], modes: Sequence[int], dwells: Sequence[float], *,
+    arithmetic: str = "flint",
 ) -> bool:
     """Rigorous check that a periodic signal diverges (2x2 modes): ``rho(M) > 1``.
 
@@ -475,6 +522,8 @@ def verify_witness(
     bool
         True if the enclosure proves ``rho(M) > 1``; False if it cannot (which
         does not prove ``rho <= 1``). Matrices that are not 2x2 give False.
+        ``arithmetic="flint"`` (default) uses Arb balls (``arb_mat.exp``),
+        ``"fractions"`` the mpmath ``iv`` enclosure; both are rigorous.
 
     Raises
     ------
@@ -490,6 +539,15 @@ def verify_witness(
         mats[m] = A[m] if isinstance(A[m], tuple) else to_fractions(A[m], f"A_{m}")
     if any(len(M) != 2 for M in mats.values()):
         return False
+    times = []
+    for t in dwells:
+        tq = Fraction(float(t))
+        if tq < 0:
+            raise ParameterError(f"dwell {t!r} must be >= 0 s")
+        times.append(tq)
+    bk = backend(arithmetic)
+    if bk.name == "flint":
+        return _witness_arb(bk, mats, modes, times)
     iv = _iv()
     old = iv.prec
     iv.prec = 120

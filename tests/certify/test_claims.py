@@ -259,3 +259,13 @@ def test_fuzz_mutated_json_is_verified_or_rejected_by_name(td2, data):
     except CertificateError as exc:
         assert exc.condition is not None
     assert time.perf_counter() - t < 2.0
+
+
+def test_witness_tampering(td1):
+    assert td1.witness is not None and td1.witness["rigorous"]
+    assert _condition(replace(td1, lower_bound=td1.lower_bound - 0.01)) == "witness"
+    assert _condition(replace(td1, witness=None)) == "witness"
+    w = dict(td1.witness, dwells=[0.01 for _ in td1.witness["dwells"]])
+    w["dwells"][0] = td1.lower_bound  # the bound is a dwell, but the signal converges
+    assert _condition(replace(td1, witness=w)) == "witness"
+    assert _condition(replace(td1, witness={"locations": "12"})) == "witness"

@@ -24,8 +24,8 @@ from mapof_hybrid.certify.verify import (
     expm_enclosure,
     is_positive_definite,
     to_fractions,
-    verify_witness,
 )
+from mapof_hybrid.certify.verify import verify_witness as _verify_witness
 from mapof_hybrid.errors import CertificateError, ParameterError
 
 A1 = [[-1, 0], [0, -2]]
@@ -168,8 +168,12 @@ def test_verify_in_fresh_process_without_cvxpy(tmp_path):
     assert out.stdout.strip() == "6"
 
 
-def test_verify_witness_closed_form():
+@pytest.mark.parametrize("arithmetic", ["flint", "fractions"])
+def test_verify_witness_closed_form(arithmetic):
     """exp(A t) for A = diag(0.5, -1) has rho = exp(t / 2): > 1 for t > 0 only."""
+    from functools import partial
+
+    verify_witness = partial(_verify_witness, arithmetic=arithmetic)
     A = {1: [[0.5, 0.0], [0.0, -1.0]], 2: [[-1.0, 0.0], [0.0, -1.0]]}
     assert verify_witness(A, [1], [0.01])
     assert not verify_witness(A, [1], [0.0])  # rho = 1 exactly: not > 1
@@ -182,3 +186,26 @@ def test_verify_witness_closed_form():
         verify_witness(A, [5], [1.0])
     with pytest.raises(ParameterError, match="equal length"):
         verify_witness(A, [1, 2], [1.0])
+
+
+def test_flint_and_fraction_back_ends_decide_alike():
+    """The two arithmetic back ends accept and reject the same certificates, with the
+    same failing condition (solver-free: hand-made certificates and tampered ones)."""
+    good = [hand_pwl(), hand_expm(), hand_pwl().kron(2), hand_expm().kron(2)]
+    bad = [
+        replace(hand_pwl(), P={"1": (_scaled(5), _scaled(6)), "2": hand_pwl().P["2"]}),
+        replace(hand_expm(), P={"1": (_scaled(-1),), "2": (I2,)}),
+        # exp(A) P_2 exp(A) - P_1 with P_2 = 10 I is not negative definite
+        replace(hand_expm(), P={"1": (I2,), "2": (_scaled(10),)}),
+    ]
+    for c in good:
+        assert c.verify() == c.verify(arithmetic="fractions")
+    for c in bad:
+        conds = []
+        for arith in ("flint", "fractions"):
+            with pytest.raises(CertificateError) as exc:
+                c.verify(arithmetic=arith)
+            conds.append(exc.value.condition)
+        assert conds[0] == conds[1]
+    with pytest.raises(ParameterError, match="arithmetic"):
+        hand_pwl().verify(arithmetic="floats")
