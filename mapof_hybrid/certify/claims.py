@@ -309,7 +309,9 @@ def check_claim(c: DwellCertificate) -> None:
 def _check_automaton(c: DwellCertificate, want: ClockAutomaton) -> None:
     have = c.automaton
     if set(have.locations) != set(want.locations):
-        raise _fail("value", f"the locations {sorted(map(_loc, have.locations))} are not those "
+        same_shape = ({(x.name, x.mode, x.tail) for x in have.locations}
+                      == {(x.name, x.mode, x.tail) for x in want.locations})
+        raise _fail("value" if same_shape else "rules", f"the locations {sorted(map(_loc, have.locations))} are not those "
                     f"of the claimed rules at value {c.value}: "
                     f"{sorted(map(_loc, want.locations))}")
     missing = set(want.edges) - set(have.edges)

@@ -269,3 +269,12 @@ def test_witness_tampering(td1):
     w["dwells"][0] = td1.lower_bound  # the bound is a dwell, but the signal converges
     assert _condition(replace(td1, witness=w)) == "witness"
     assert _condition(replace(td1, witness={"locations": "12"})) == "witness"
+
+
+def test_location_mode_swapped(td1):
+    from mapof_hybrid.certify.switching_graph import Location
+
+    a = td1.automaton
+    swapped = tuple(Location(x.name, 3 - x.mode, x.horizon, x.tail) for x in a.locations)
+    bad = replace(td1, automaton=ClockAutomaton(swapped, a.edges, a.description))
+    assert _condition(bad) == "rules"
