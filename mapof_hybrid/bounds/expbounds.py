@@ -440,52 +440,38 @@ def lyapunov_bound(A: ArrayLike, c: float) -> TransientBound:
     return _checked_lyapunov(A_, c_, P.value, str(prob.status))
 
 
-def _lyapunov_sdp_2x2(A: NDArray[np.float64], c: float) -> tuple[str, Any]:
-    """The SDP of :func:`lyapunov_bound` for a 2x2 ``A`` through Clarabel's own API:
-    ``[[a, b], [b, d]] >= 0`` iff ``(a + d, a - d, 2 b)`` is in the second-order cone.
-    Variables ``(p11, p12, p22, g)``; returns (cvxpy-style status, P or None)."""
+def _lyapunov_sdp_2x2(A: NDArray[np.float64], c: float) -> tuple[str, NDArray[np.float64]]:
+    """:func:`lyapunov_bound`'s SDP for 2x2 ``A`` on Clarabel's API, ``[[a, b], [b, d]] >= 0``
+    as ``(a + d, a - d, 2 b)`` in the second-order cone; variables ``(p11, p12, p22, g)``;
+    cones ``S0 + sum_v x_v S_v >= 0`` for ``P - I``, ``g I - P``, ``-(A'P + PA - 2cP)``."""
     import clarabel
     import scipy.sparse as sp
 
-    W = np.array([[[1.0, 0.0], [0.0, 1.0]], [[1.0, 0.0], [0.0, -1.0]],
-                  [[0.0, 1.0], [1.0, 0.0]]])
-    basis = [np.array([[1.0, 0.0], [0.0, 0.0]]), np.array([[0.0, 1.0], [1.0, 0.0]]),
-             np.array([[0.0, 0.0], [0.0, 1.0]])]
-    eye = np.eye(2)
-    # each cone: S(x) = S0 + sum_v x_v S_v >= 0; Clarabel's s = b - A x
-    cones_S = [
-        (-eye, [B for B in basis] + [0 * eye]),  # P - I
-        (0 * eye, [-B for B in basis] + [eye]),  # g I - P
-        (0 * eye, [-(A.T @ B + B @ A - 2.0 * c * B) for B in basis] + [0 * eye]),
-    ]
-    rows_A, rows_b = [], []
-    for S0, Sv in cones_S:
-        rows_b.append(np.einsum("rij,ij->r", W, S0))
-        rows_A.append(-np.stack([np.einsum("rij,ij->r", W, M) for M in Sv], axis=1))
-    settings = clarabel.DefaultSettings()
-    settings.verbose = False
-    q = np.array([0.0, 0.0, 0.0, 1.0])
+    W = np.array([[[1.0, 0], [0, 1]], [[1.0, 0], [0, -1]], [[0, 1.0], [1, 0]]])
+    basis = [np.array(B, float) for B in ([[1, 0], [0, 0]], [[0, 1], [1, 0]], [[0, 0], [0, 1]])]
+    eye, zero = np.eye(2), np.zeros((2, 2))
+    cones = [(-eye, basis + [zero]), (zero, [-B for B in basis] + [eye]),
+             (zero, [-(A.T @ B + B @ A - 2.0 * c * B) for B in basis] + [zero])]
+    Am = -np.vstack([np.stack([np.einsum("rij,ij->r", W, M) for M in Sv], axis=1)
+                     for _, Sv in cones])
+    b = np.concatenate([np.einsum("rij,ij->r", W, S0) for S0, _ in cones])
+    (settings := clarabel.DefaultSettings()).verbose = False
     try:
-        sol = clarabel.DefaultSolver(sp.csc_matrix((4, 4)), q, sp.csc_matrix(np.vstack(rows_A)),
-                                     np.concatenate(rows_b), [clarabel.SecondOrderConeT(3)] * 3,
-                                     settings).solve()
+        sol = clarabel.DefaultSolver(sp.csc_matrix((4, 4)), np.array([0, 0, 0, 1.0]), sp.csc_matrix(
+            Am), b, [clarabel.SecondOrderConeT(3)] * 3, settings).solve()
     except Exception as exc:  # noqa: BLE001 - any solver fault is reported, never raw
         raise CertificateError(f"Lyapunov SDP failed: {exc}", status="error") from None
-    status = {"Solved": "optimal", "AlmostSolved": "optimal_inaccurate"}.get(
-        str(sol.status), str(sol.status))
+    status = {"Solved": "optimal", "AlmostSolved": "optimal_inaccurate"}.get(str(sol.status), "")
     if status not in ("optimal", "optimal_inaccurate"):
-        raise CertificateError(
-            f"Lyapunov SDP for c={c!r} not solved (status {status})", status=status,
-        )
-    x = np.asarray(sol.x, dtype=float)
-    return status, np.array([[x[0], x[1]], [x[1], x[2]]])
+        raise CertificateError(f"Lyapunov SDP for c={c!r} not solved (status {sol.status})",
+                               status=str(sol.status))
+    return status, np.array([[sol.x[0], sol.x[1]], [sol.x[1], sol.x[2]]], dtype=float)
 
 
 def _checked_lyapunov(A_: NDArray[np.float64], c_: float, P: Any, status: str) -> TransientBound:
     """Re-verify a solver's ``P`` without the solver and build the bound."""
     if P is None or not np.all(np.isfinite(P)):
-        raise CertificateError(f"Lyapunov SDP for c={c_!r} returned no finite P",
-                               status=status)
+        raise CertificateError(f"Lyapunov SDP for c={c_!r}: no finite P", status=status)
     Pv = 0.5 * (P + P.T)
     ev = np.linalg.eigvalsh(Pv)
     L = A_.T @ Pv + Pv @ A_ - 2.0 * c_ * Pv

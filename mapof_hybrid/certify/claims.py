@@ -311,7 +311,8 @@ def _check_automaton(c: DwellCertificate, want: ClockAutomaton) -> None:
     if set(have.locations) != set(want.locations):
         same_shape = ({(x.name, x.mode, x.tail) for x in have.locations}
                       == {(x.name, x.mode, x.tail) for x in want.locations})
-        raise _fail("value" if same_shape else "rules", f"the locations {sorted(map(_loc, have.locations))} are not those "
+        raise _fail("value" if same_shape else "rules",
+                    f"the locations {sorted(map(_loc, have.locations))} are not those "
                     f"of the claimed rules at value {c.value}: "
                     f"{sorted(map(_loc, want.locations))}")
     missing = set(want.edges) - set(have.edges)
