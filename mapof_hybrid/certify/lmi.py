@@ -23,9 +23,13 @@ as infeasible. Each comes with the bracket from destabilising periodic signals
 
 Solver set-up: feasibility with margin, ``maximise t <= 1`` subject to
 ``I <= P <= gamma I`` and every strict inequality ``<= -t I``; accepted when the
-solver reports optimal and ``t >= 1e-9`` and the rounded ``P`` verifies. The
-problem is parametrised (``cp.Parameter`` for ``1/h`` and for
-``exp(A T)' (x) exp(A T)'``), built once per structure and re-solved.
+solver reports optimal and ``t >= 1e-9`` and the rounded ``P`` verifies. Two routes
+(:data:`ROUTES`): ``"fast"`` (default) assembles the conic program for Clarabel's own
+API, each 2x2 LMI as a second-order cone (:mod:`~mapof_hybrid.certify.conic`), and
+verifies with python-flint; ``"reference"`` is the parametrised cvxpy model
+(:mod:`~mapof_hybrid.certify.cvx_model`) verified with Fraction / mpmath. Both return
+only certificates that passed :meth:`DwellCertificate.verify`, including the check that
+the certificate's claim (rules, graph, value) is what its inequalities prove.
 
 The affine part (ultimate bound, basin of the target) is in
 :mod:`mapof_hybrid.certify.affine`.
@@ -48,17 +52,29 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..errors import CertificateError, ParameterError
 from ..model.params import Gains
+from .certifier import (
+    ROUTES,
+    T_MIN_MARGIN,
+    _Certifier,
+    _graph_claim,
+    _matrices,
+    _positive_time,
+    _require_hurwitz,
+)
 from .switching_graph import (
     ClockAutomaton,
     SwitchingGraph,
     critical_dwell,
     dwell_automaton,
     mapof_automaton,
+    mapof_graph,
     unstable_dwell_automaton,
 )
-from .verify import DwellCertificate, to_fractions, verify_witness
+from .verify import DwellCertificate, verify_witness
 
 __all__ = [
+    "ROUTES",
+    "T_MIN_MARGIN",
     "certify",
     "max_unstable_dwell",
     "min_dwell_time",
@@ -67,218 +83,6 @@ __all__ = [
 
 Array = NDArray[np.float64]
 
-#: Margin below which a solver answer is treated as infeasible.
-T_MIN_MARGIN = 1e-9
-
-
-# --------------------------------------------------------------------------- input checks
-def _matrices(As: Sequence[ArrayLike] | Mapping[int, ArrayLike], name: str) -> dict[int, Array]:
-    items = As.items() if isinstance(As, Mapping) else enumerate(As, start=1)
-    out: dict[int, Array] = {}
-    shape = None
-    for k, A in items:
-        a = np.asarray(A, dtype=float)
-        if a.ndim != 2 or a.shape[0] != a.shape[1] or a.shape[0] == 0:
-            raise ParameterError(f"{name}[{k}] must be a square matrix, got shape {a.shape}")
-        if not np.all(np.isfinite(a)):
-            raise ParameterError(f"{name}[{k}] must be finite, got {a.tolist()!r}")
-        if shape is not None and a.shape != shape:
-            raise ParameterError(
-                f"{name}: all matrices must have the same shape, got {shape} and {a.shape}"
-            )
-        shape = a.shape
-        out[int(k)] = a
-    if not out:
-        raise ParameterError(f"{name} must contain at least one matrix")
-    return out
-
-
-def _require_hurwitz(As: Mapping[int, Array], name: str) -> None:
-    for k, A in As.items():
-        re = float(np.max(np.linalg.eigvals(A).real))
-        if re >= 0.0:
-            raise ParameterError(
-                f"{name}[{k}] must be Hurwitz (all eigenvalues with Re < 0), "
-                f"got max Re = {re:.6g}"
-            )
-
-
-def _positive_time(name: str, v: float) -> float:
-    f = float(v)
-    if not math.isfinite(f) or f <= 0.0:
-        raise ParameterError(f"{name} must be a finite time > 0 s, got {v!r}")
-    return f
-
-
-# --------------------------------------------------------------------------- solver
-def _cvxpy() -> Any:
-    try:
-        import cvxpy as cp
-    except ImportError:  # pragma: no cover - cvxpy is a dependency
-        raise CertificateError(
-            "cvxpy is not installed: LMI certificates need cvxpy and clarabel "
-            "(verification of saved certificates does not)",
-            status="not installed",
-        ) from None
-    if "CLARABEL" not in cp.installed_solvers():
-        raise CertificateError(
-            "the Clarabel solver is not available to cvxpy (pip install clarabel)",
-            status="not installed",
-        )
-    return cp
-
-
-def _solve_problem(prob: Any) -> None:
-    """One Clarabel solve (a seam for tests that inject solver failures)."""
-    import warnings
-
-    cp = _cvxpy()
-    with warnings.catch_warnings():
-        # "optimal_inaccurate" answers are re-verified, so the warning adds nothing
-        warnings.simplefilter("ignore", UserWarning)
-        prob.solve(solver=cp.CLARABEL)
-
-
-class _Program:
-    """Parametrised SDP for one automaton structure (see the module docstring)."""
-
-    def __init__(
-        self, aut: ClockAutomaton, As: Mapping[int, Array], method: str, segments: int,
-        gamma: float,
-    ) -> None:
-        cp = _cvxpy()
-        self.method, self.segments, self.As = method, segments, As
-        n = next(iter(As.values())).shape[0]
-        eye = np.eye(n)
-        self.t = cp.Variable()
-        self.P: dict[str, list[Any]] = {}
-        self.inv_h: dict[str, list[Any]] = {}
-        self.K: dict[str, Any] = {}
-        cons: list[Any] = [self.t <= 1.0]
-
-        def sym(M: Any) -> Any:
-            return (M + M.T) / 2
-
-        for loc in aut.locations:
-            A = As[loc.mode]
-            nb = 1 if method == "expm" else len(aut.breakpoints(loc.name, segments))
-            Ps = [cp.Variable((n, n), symmetric=True) for _ in range(nb)]
-            self.P[loc.name] = Ps
-            for Pk in Ps:
-                cons += [Pk >> eye, Pk << gamma * eye]
-            ih = [cp.Parameter(nonneg=True) for _ in range(nb - 1)]
-            self.inv_h[loc.name] = ih
-            for k in range(nb - 1):
-                D = ih[k] * (Ps[k + 1] - Ps[k])
-                for end in (k, k + 1):
-                    cons.append(sym(A.T @ Ps[end] + Ps[end] @ A + D) << -self.t * eye)
-            if loc.tail:
-                cons.append(sym(A.T @ Ps[-1] + Ps[-1] @ A) << -self.t * eye)
-            if method == "expm":
-                self.K[loc.name] = cp.Parameter((n * n, n * n))
-        for e in aut.edges:
-            Pd = self.P[e.dst][0]
-            if method == "expm":
-                # vec(E' P E) = (E' (x) E') vec(P), column-major vec
-                X = cp.reshape(self.K[e.src] @ cp.vec(Pd, order="F"), (n, n), order="F")
-                cons.append(sym(X) - self.P[e.src][0] << -self.t * eye)
-                continue
-            bp = aut.breakpoints(e.src, segments)
-            for k, tk in enumerate(bp):
-                if tk >= e.after:
-                    cons.append(Pd - self.P[e.src][k] << -self.t * eye)
-        self.prob = cp.Problem(cp.Maximize(self.t), cons)
-
-    def solve(self, aut: ClockAutomaton) -> tuple[str, float, dict[str, list[Array]]]:
-        from scipy.linalg import expm
-
-        cp = _cvxpy()
-        for loc in aut.locations:
-            if self.method == "expm":
-                E = expm(self.As[loc.mode] * float(loc.horizon))
-                self.K[loc.name].value = np.kron(E.T, E.T)
-            else:
-                bp = aut.breakpoints(loc.name, self.segments)
-                for k, p in enumerate(self.inv_h[loc.name]):
-                    p.value = float(1 / (bp[k + 1] - bp[k]))
-        try:
-            _solve_problem(self.prob)
-        except cp.error.SolverError as exc:
-            raise CertificateError(
-                f"solver failure: {exc}", status="solver_error", condition="solve"
-            ) from None
-        status = str(self.prob.status)
-        t = float(self.t.value) if self.t.value is not None else -math.inf
-        Ps = {k: [np.asarray(v.value) for v in vs] for k, vs in self.P.items()}
-        return status, t, Ps
-
-
-def _structure(aut: ClockAutomaton, method: str, segments: int) -> tuple[Any, ...]:
-    if method == "expm":
-        return tuple((e.src, e.dst) for e in aut.edges)
-    key: list[tuple[Any, ...]] = []
-    for loc in aut.locations:
-        bp = aut.breakpoints(loc.name, segments)
-        key.append((loc.name, len(bp)))
-    for e in aut.edges:
-        bp = aut.breakpoints(e.src, segments)
-        key.append((e.src, e.dst, sum(1 for t in bp if t >= e.after)))
-    return tuple(key)
-
-
-class _Certifier:
-    """Solve + round + verify, caching one parametrised program per structure."""
-
-    def __init__(self, As: Mapping[int, Array], method: str, segments: int, gamma: float):
-        if method not in ("expm", "pwl"):
-            raise ParameterError(f"method must be 'expm' or 'pwl', got {method!r}")
-        if int(segments) < 1:
-            raise ParameterError(f"segments must be an integer >= 1, got {segments!r}")
-        self.As, self.method, self.segments, self.gamma = As, method, int(segments), gamma
-        self.cache: dict[tuple[Any, ...], _Program] = {}
-        self.last_failure: CertificateError | None = None
-
-    def __call__(self, aut: ClockAutomaton, value: float, quantity: str) -> DwellCertificate | None:
-        if self.method == "expm" and any(not loc.tail for loc in aut.locations):
-            raise ParameterError("method 'expm' handles stable modes only; use 'pwl'")
-        key = _structure(aut, self.method, self.segments)
-        if key not in self.cache:
-            self.cache[key] = _Program(aut, self.As, self.method, self.segments, self.gamma)
-        status, t, Ps = self.cache[key].solve(aut)
-        if status not in ("optimal", "optimal_inaccurate") or not t >= T_MIN_MARGIN:
-            self.last_failure = CertificateError(
-                f"no certificate at {quantity} = {value:.6g} s: solver status {status}, "
-                f"margin {t:.3g}",
-                status=status,
-                condition="feasibility",
-            )
-            return None
-        bps = {
-            loc.name: (aut.breakpoints(loc.name, self.segments) if self.method == "pwl"
-                       else (Fraction(0),))
-            for loc in aut.locations
-        }
-        cert = DwellCertificate(
-            method=self.method,
-            automaton=aut,
-            A={k: to_fractions(A, f"A_{k}") for k, A in self.As.items()},
-            P={k: tuple(to_fractions(M, f"P_{k}", symmetric=True) for M in v)
-               for k, v in Ps.items()},
-            breakpoints=bps,
-            value=value,
-            quantity=quantity,
-            solver_status=status,
-            margin=t,
-            notes=f"{self.method}, segments={self.segments}, gamma={self.gamma:g}",
-        )
-        try:
-            cert.verify()
-        except CertificateError as exc:
-            self.last_failure = exc
-            return None
-        return cert
-
-
 def certify(
     As: Sequence[ArrayLike] | Mapping[int, ArrayLike],
     automaton: ClockAutomaton,
@@ -286,6 +90,7 @@ def certify(
     method: str = "pwl",
     segments: int = 8,
     gamma: float = 1e3,
+    route: str = "fast",
 ) -> DwellCertificate:
     """Certify stability of ``x' = A_sigma x`` under fixed rules ``automaton``.
 
@@ -301,6 +106,8 @@ def certify(
         Pieces of the piecewise-linear ``P(tau)`` per location (``"pwl"``).
     gamma : float
         Normalisation ``I <= P <= gamma I``.
+    route : {"fast", "reference"}
+        Solver route (:data:`ROUTES`); same answers up to solver round-off.
 
     Returns
     -------
@@ -313,7 +120,12 @@ def certify(
         Infeasible, solver failure, or the answer does not verify (``status`` and
         ``condition`` say which).
     """
-    cert = _Certifier(_matrices(As, "As"), method, segments, gamma)
+    if not isinstance(automaton, ClockAutomaton):
+        raise ParameterError(f"automaton must be a ClockAutomaton, got {automaton!r}")
+    cert = _Certifier(_matrices(As, "As"), method, segments, gamma, route)
+    missing = {loc.mode for loc in automaton.locations} - set(cert.As)
+    if missing:
+        raise ParameterError(f"As lacks the modes {sorted(missing)} the automaton names")
     out = cert(automaton, 0.0, "fixed rules")
     if out is None:
         assert cert.last_failure is not None  # internal invariant, not an input check
@@ -328,15 +140,25 @@ def _bisect(
     tol: float,
     *,
     smallest: bool,
+    probe: bool = False,
+    known: DwellCertificate | None = None,
 ) -> DwellCertificate | None:
     """Bisection on a dwell parameter; every accepted point is a verified certificate.
 
     ``smallest=True``: the least ``T`` in ``[lo, hi]`` that certifies (``check(hi)``
     must hold, else None); ``smallest=False``: the largest (``check(lo)`` must hold).
     The result is the certificate at the last accepted point, within ``tol`` of the
-    boundary between accepted and rejected points.
+    boundary between accepted and rejected points. ``probe`` (``smallest`` only): try
+    ``lo + tol`` first and stop there if it certifies (the answer is then within
+    ``tol`` of ``lo``: one step instead of ~log2((hi - lo) / tol) when, e.g., a common
+    Lyapunov function exists); otherwise the bisection runs unchanged. ``known``: the
+    certificate at ``hi`` (``smallest``), already computed.
     """
-    good = check(hi if smallest else lo)
+    if probe and smallest and lo + tol < hi:
+        first = check(lo + tol)
+        if first is not None:
+            return first
+    good = known if known is not None else check(hi if smallest else lo)
     if good is None:
         return None
     while hi - lo > tol:
@@ -380,6 +202,8 @@ def min_dwell_time(
     mode_dependent: bool = False,
     lower_bound: bool = True,
     gamma: float = 1e3,
+    route: str = "fast",
+    progress: Callable[[str], None] | None = None,
 ) -> DwellCertificate:
     """Smallest certifiable minimum dwell time among Hurwitz modes, with its bracket.
 
@@ -402,6 +226,10 @@ def min_dwell_time(
         and ``value`` is their maximum.
     lower_bound : bool
         Also search destabilising periodic signals for the bracket.
+    route : {"fast", "reference"}
+        Solver route (:data:`ROUTES`). ``"fast"`` also tries ``tol`` first.
+    progress : callable, optional
+        Called with a one-line description after every bisection step.
 
     Returns
     -------
@@ -421,12 +249,16 @@ def min_dwell_time(
     _require_hurwitz(A, "As")
     tol = _positive_time("tol", tol)
     T_max = _positive_time("T_max", T_max)
+    if graph is not None and not isinstance(graph, SwitchingGraph):
+        raise ParameterError(f"graph must be a SwitchingGraph, got {graph!r}")
     g = SwitchingGraph.complete(sorted(A)) if graph is None else graph
     if set(g.modes) != set(A):
         raise ParameterError(f"graph modes {g.modes} do not match the matrices' {sorted(A)}")
-    run = _Certifier(A, method, segments, gamma)
+    run = _Certifier(A, method, segments, gamma, route, progress)
     q = "minimum dwell time"
-    cert = _bisect(lambda T: run(dwell_automaton(g, T), T, q), 0.0, T_max, tol, smallest=True)
+    claim = _graph_claim(g, SwitchingGraph.complete(sorted(A)), "dwell")
+    cert = _bisect(lambda T: run(dwell_automaton(g, T), T, q, claim), 0.0, T_max, tol,
+                   smallest=True, probe=route == "fast")
     if cert is None:
         raise CertificateError(
             f"no {method} certificate for a dwell time up to T_max = {T_max:g} s "
@@ -440,7 +272,9 @@ def min_dwell_time(
 
             def check(T: float, m: int = m) -> DwellCertificate | None:
                 trial: dict[int, float | Fraction] = {**Ts, m: T}
-                return run(dwell_automaton(g, trial), float(max(trial.values())), q)
+                md = {**claim, "rules": claim["rules"].replace("dwell", "dwell_mode_dependent"),
+                      "params": {f"T_{k}": Fraction(float(v)) for k, v in trial.items()}}
+                return run(dwell_automaton(g, trial), float(max(trial.values())), q, md)
 
             c = _bisect(check, 0.0, Ts[m], tol, smallest=True)
             if c is not None:
@@ -451,6 +285,8 @@ def min_dwell_time(
         def make_g(T: float) -> ClockAutomaton:
             return dwell_automaton(g, T)
 
+        if progress is not None:
+            progress("lower bound: searching destabilising periodic signals")
         lb, wit = critical_dwell(make_g, A, kind="min", theta_ref=cert.value)
         cert = replace(cert, lower_bound=0.0 if lb is None else lb,
                        witness=_witness_dict(wit, A, make_g, cert.value))
@@ -474,6 +310,8 @@ def max_unstable_dwell(
     T_max: float = 20.0,
     lower_bound: bool = True,
     gamma: float = 1e3,
+    route: str = "fast",
+    progress: Callable[[str], None] | None = None,
 ) -> DwellCertificate:
     """Largest certifiable maximum dwell in unstable modes, stable modes dwelling ``T_min``.
 
@@ -510,13 +348,15 @@ def max_unstable_dwell(
     tol = _positive_time("tol", tol)
     allA = {k + 1: S[s] for k, s in enumerate(sorted(S))}
     allA.update({n_s + k + 1: U[u] for k, u in enumerate(sorted(U))})
-    run = _Certifier(allA, "pwl", segments, gamma)
+    run = _Certifier(allA, "pwl", segments, gamma, route, progress)
     q = "maximum unstable dwell"
+    claim = {"rules": "unstable_dwell", "params": {
+        "n_stable": n_s, "n_unstable": len(U), "T_min": Fraction(T_min)}}
 
     def make(Tu: float) -> ClockAutomaton:
         return unstable_dwell_automaton(n_s, len(U), T_min=T_min, T_u=Tu)
 
-    cert = _bisect(lambda T: run(make(T), T, q), tol, T_max, tol, smallest=False)
+    cert = _bisect(lambda T: run(make(T), T, q, claim), tol, T_max, tol, smallest=False)
     if cert is None:
         raise CertificateError(
             f"no certificate even for an unstable dwell of {tol:g} s with T_min = {T_min:g} s",
@@ -548,6 +388,8 @@ def min_recovery_dwell(
     full: bool = False,
     lower_bound: bool = True,
     gamma: float = 1e3,
+    route: str = "fast",
+    progress: Callable[[str], None] | None = None,
 ) -> DwellCertificate:
     """Smallest ``T_D2`` certifiable for the MAPOF rules, mode 4 lasting at most ``T_t``.
 
@@ -563,6 +405,10 @@ def min_recovery_dwell(
     full : bool
         Use the 4x4 modes of Eq. (17) instead of the 2x2 blocks (same answer, see
         :meth:`DwellCertificate.kron`; slower).
+    route : {"fast", "reference"}
+        Solver route (:data:`ROUTES`).
+    progress : callable, optional
+        Called with a one-line description after every bisection step.
 
     Returns
     -------
@@ -579,13 +425,44 @@ def min_recovery_dwell(
     A = {int(m): M for m, M in mode_matrices(gains).items()} if full else {
         m: block_matrix(gains, m) for m in (1, 2, 3, 4)
     }
-    run = _Certifier(A, "pwl", segments, gamma)
+    if rules not in ("theorem1", "corollary1", "eq11"):
+        raise ParameterError(
+            f"rules must be 'theorem1', 'corollary1' or 'eq11', got {rules!r}"
+        )
+    if graph is not None and not isinstance(graph, SwitchingGraph):
+        raise ParameterError(f"graph must be a SwitchingGraph, got {graph!r}")
+    run = _Certifier(A, "pwl", segments, gamma, route, progress)
     q = "T_D2"
+    claim = {**_graph_claim(mapof_graph() if graph is None else graph, mapof_graph(), rules),
+             "params": {"T_D1": Fraction(T_D1), "T_t": Fraction(T_t)}}
 
     def make(T: float) -> ClockAutomaton:
         return mapof_automaton(T_D1=T_D1, T_D2=max(T, T_D1), T_t=T_t, rules=rules, graph=graph)
 
-    cert = _bisect(lambda T: run(make(T), max(T, T_D1), q), T_D1, T_max, tol, smallest=True)
+    def check(T: float) -> DwellCertificate | None:
+        return run(make(T), max(T, T_D1), q, claim)
+
+    early: tuple[float | None, Any] | None = None
+    cert = None
+    if route == "fast" and lower_bound:
+        # bracket from the lower bound: no T_D2 below a rigorously divergent signal's
+        # dwell can be certified, so search [lb, lb + d 2^k] geometrically, then bisect
+        if progress is not None:
+            progress("lower bound: searching destabilising periodic signals")
+        early = critical_dwell(make, A, kind="min", theta_ref=T_D1, max_len=3)
+        lb0, wit0 = early
+        w0 = _witness_dict(wit0, A, make, T_D1)
+        if lb0 is not None and T_D1 < lb0 < T_max and w0 is not None and w0["rigorous"]:
+            lo, d = lb0, 0.25 * lb0
+            while cert is None and lo < T_max:
+                hi = min(lo + d, T_max)
+                cert = check(hi)
+                if cert is None:
+                    lo, d = hi, 2.0 * d
+            if cert is not None:
+                cert = _bisect(check, lo, hi, tol, smallest=True, known=cert)
+    if cert is None:
+        cert = _bisect(check, T_D1, T_max, tol, smallest=True)
     if cert is None:
         why = ""
         lb, wit = critical_dwell(make, A, kind="min", theta_ref=T_D1, max_len=2)
@@ -600,7 +477,11 @@ def min_recovery_dwell(
             condition=run.last_failure.condition if run.last_failure else None,
         )
     if lower_bound:
-        lb, wit = critical_dwell(make, A, kind="min", theta_ref=cert.value, max_len=3)
+        if early is None:
+            if progress is not None:
+                progress("lower bound: searching destabilising periodic signals")
+            early = critical_dwell(make, A, kind="min", theta_ref=cert.value, max_len=3)
+        lb, wit = early
         cert = replace(cert, lower_bound=0.0 if lb is None else lb,
                        witness=_witness_dict(wit, A, make, cert.value))
     return cert
