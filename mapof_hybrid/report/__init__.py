@@ -3,7 +3,8 @@
 :func:`build_report` assembles the claims, bounds, certificates and scenarios into
 markdown, JSON-ready data and matplotlib figures (:mod:`~mapof_hybrid.report.build`,
 :mod:`~mapof_hybrid.report.scenarios`); :mod:`~mapof_hybrid.report.plotting` draws them
-(matplotlib, imported when a figure is drawn; never ``show()``). Nothing here writes files:
+(matplotlib, imported when a figure is drawn; never ``show()``), and
+:mod:`~mapof_hybrid.report.heatmaps` the heat maps of a gain sweep. Nothing here writes files:
 the command line does.
 """
 
@@ -12,6 +13,10 @@ from __future__ import annotations
 from .build import (
     Report,
     build_report,
+)
+from .heatmaps import (
+    plot_sweep_heatmaps,
+    sweep_panels,
 )
 from .markdown import (
     md_table,
@@ -27,6 +32,8 @@ from .scenarios import (
 )
 
 __all__ = [
+    "plot_sweep_heatmaps",
+    "sweep_panels",
     "analysis_figures",
     "build_report",
     "md_table",

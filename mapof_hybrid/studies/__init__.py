@@ -1,7 +1,8 @@
 """Studies: sweeps and comparisons built on the engines.
 
-Gain sweeps (:mod:`~mapof_hybrid.studies.sweep`) and the comparison of the paper's dwell
-times with certified ones (:mod:`~mapof_hybrid.studies.compare`).
+Gain sweeps on the executor of :mod:`mapof_hybrid.runtime` (:mod:`~mapof_hybrid.studies.sweep`;
+what one gain point computes: :mod:`~mapof_hybrid.studies.sweep_point`) and the comparison
+of the paper's dwell times with certified ones (:mod:`~mapof_hybrid.studies.compare`).
 """
 
 from __future__ import annotations
@@ -11,13 +12,29 @@ from .compare import (
     compare_dwell_times,
 )
 from .sweep import (
+    GAIN_NAMES,
     GainSweep,
+    SweepResult,
+    run_sweep,
     sweep_gains,
+    sweep_tasks,
+)
+from .sweep_point import (
+    FALSIFIERS,
+    sweep_point,
+    worst_clearance_sampled,
 )
 
 __all__ = [
     "compare_dwell_times",
     "DwellComparison",
+    "FALSIFIERS",
+    "GAIN_NAMES",
     "GainSweep",
+    "run_sweep",
     "sweep_gains",
+    "sweep_point",
+    "sweep_tasks",
+    "SweepResult",
+    "worst_clearance_sampled",
 ]
