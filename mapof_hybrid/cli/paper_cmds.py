@@ -6,7 +6,12 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from ._common import progress, read_scenario, write_json, write_report
+from ._common import read_scenario, write_json, write_report
+from ._progress import add_quiet_argument, step_printer
+from ._sections import section_progress
+
+#: Sections of ``reproduce`` in the order build_report runs them (``analyze``: no claims).
+_SECTIONS = ("claims", "bounds", "certificates", "scenarios", "figures")
 
 
 def _add_check_paper(sub: Any) -> None:
@@ -50,6 +55,7 @@ def _add_reproduce(sub: Any) -> None:
                    help="output directory (default mapof-report/)")
     p.add_argument("--quick", action="store_true",
                    help="coarser LMI certificates (4 segments) for CI; same sections")
+    add_quiet_argument(p)
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
@@ -58,9 +64,10 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     from ..report.build import build_report
 
     t0 = time.perf_counter()
-    report = build_report(quick=args.quick, progress=progress)
+    with section_progress(args, _SECTIONS, "reproduce") as say:
+        report = build_report(quick=args.quick, progress=say)
     out = Path(args.out)
-    progress(f"writing {out}/report.md, report.json and {len(report.figures)} figures")
+    step_printer(args)(f"writing {out}/report.md, report.json and {len(report.figures)} figures")
     write_report(report, out)
     counts: dict[str, int] = {}
     for c in report.data.get("claims", []):
@@ -99,6 +106,7 @@ def _add_analyze(sub: Any) -> None:
                    "(default the paper's Scenario 1)")
     p.add_argument("--out", default="mapof-analysis", metavar="DIR")
     p.add_argument("--quick", action="store_true", help="coarser LMI certificates")
+    add_quiet_argument(p)
 
 
 def _cmd_analyze(args: argparse.Namespace) -> int:
@@ -118,8 +126,9 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         T_D2=paper.DWELL.T_D2 if args.T_D2 is None else args.T_D2,
     )
     scenario = None if args.scenario is None else read_scenario(args.scenario)
-    report = build_report(gains, geometry, paper_comparison=False, scenario=scenario,
-                          dwell=dwell, quick=args.quick, progress=progress)
+    with section_progress(args, _SECTIONS[1:], "analyze") as say:
+        report = build_report(gains, geometry, paper_comparison=False, scenario=scenario,
+                              dwell=dwell, quick=args.quick, progress=say)
     out = Path(args.out)
     write_report(report, out)
     print(f"report: {out / 'report.md'}")
