@@ -58,17 +58,11 @@ def scenario_from_dict(d: dict[str, Any]) -> Scenario:
 
 
 def clearance_of(tr: Any) -> tuple[float, str]:
-    """Minimum distance of a trajectory to its obstacles (m) and how it was computed.
+    """Minimum distance of an exact trajectory to its obstacles (m) and how it was computed:
+    :func:`mapof_hybrid.sim.clearance.trajectory_clearance` (zeros of
+    ``(xi - zeta) . xi'`` on the closed-form arcs, never sampled)."""
+    from ..sim.clearance import trajectory_clearance
 
-    The exact clearance of :mod:`mapof_hybrid.sim.clearance` (zeros of
-    ``(xi - zeta) . xi'`` on the affine arcs) when that module is present, else
-    :attr:`HybridTrajectory.min_distance` (5 ms sampling refined by Brent).
-    """
-    try:
-        from ..sim.clearance import trajectory_clearance
-    except ImportError:
-        d = min((dist for dist, _ in tr.min_distance), default=math.inf)
-        return float(d), "sampled 5 ms + Brent (HybridTrajectory.min_distance)"
     return float(trajectory_clearance(tr).distance), "exact (sim.clearance)"
 
 
