@@ -144,3 +144,9 @@ def test_an_unreachable_scheduler_is_a_clear_error():
     with dask.config.set({"distributed.comm.timeouts.connect": "1s"}), \
             pytest.raises(MapofError, match="cannot reach the dask scheduler"):
         run_tasks(rt_tasks.draw, rt_tasks.study(2, 0.0), scheduler="tcp://127.0.0.1:9")
+
+
+def test_missing_dask_is_a_clear_error(monkeypatch):
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed -> ImportError
+    with pytest.raises(MapofError, match=r"pip install 'mapof_hybrid\[distributed\]'"):
+        run_tasks(rt_tasks.draw, rt_tasks.study(2, 0.0), workers=2, dask=True)
