@@ -10,7 +10,9 @@ by :func:`~mapof_hybrid.runtime.run_tasks` on
 * a local process pool of 2 (spawned workers),
 * a dask ``LocalCluster`` of 1 and of 2 single-threaded worker processes;
 
-wall time includes starting the workers (what a user waits for). Every configuration
+wall time includes starting the workers (what a user waits for). ``cpu`` is the CPU time
+of this process and its reaped children (pool workers, dask nannies and their workers),
+and ``cores used`` = cpu / wall shows how much of the 2 cores the study actually got. Every configuration
 must return the same results (checked); the speed-up of 2 workers over 1 is printed
 for the pool and for dask, all in one run so the machine load is the same. The
 machine has 2 cores shared with other work: the ``uptime`` load is printed beside.
@@ -41,6 +43,15 @@ def simulate_chunk(task: dict) -> dict:
         out.append([tr.switches, tr.time_to_target,
                     min((d for d, _ in tr.min_distance), default=float("inf"))])
     return {"runs": out}
+
+
+def _cpu() -> float:
+    """CPU seconds of this process and of its finished (reaped) child processes."""
+    import resource
+
+    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(
+        resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
 
 
 def _load() -> str:
@@ -75,14 +86,14 @@ def main() -> int:
     rates: dict[str, float] = {}
     ref = None
     for name, kw in configs:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), _cpu()
         res = run_tasks(simulate_chunk, tasks, **kw)
-        dt = time.perf_counter() - t0
+        dt, cpu = time.perf_counter() - t0, _cpu() - c0
         same = ref is None or res == ref
         ref = ref or res
         rates[name] = args.runs / dt
-        print(f"  {name:30s} {dt:7.1f} s wall  {rates[name]:7.1f} runs/s  "
-              f"results identical to the first: {same}  (load {_load()})")
+        print(f"  {name:30s} {dt:7.1f} s wall  {rates[name]:7.1f} runs/s  cpu {cpu:6.1f} s "
+              f"(cores used {cpu / dt:.2f})  identical results: {same}  (load {_load()})")
     r = rates
     print(f"speed-up of 2 workers over 1: process pool "
           f"{r['process pool, 2 workers'] / r['in process, 1 worker']:.2f}x"
