@@ -12,10 +12,10 @@ by :func:`~mapof_hybrid.runtime.run_tasks` on
 
 wall time includes starting the workers (what a user waits for). ``cpu`` is the CPU time
 of this process and its reaped children (pool workers, dask nannies and their workers),
-and ``cores used`` = cpu / wall shows how much of the 2 cores the study actually got. Every configuration
-must return the same results (checked); the speed-up of 2 workers over 1 is printed
-for the pool and for dask, all in one run so the machine load is the same. The
-machine has 2 cores shared with other work: the ``uptime`` load is printed beside.
+and ``cores used`` = cpu / wall shows how much of the 2 cores the study actually got.
+Every configuration must return the same results (checked); the speed-up of 2 workers
+over 1 is printed for the pool and for dask, all in one run so the machine load is the
+same. The machine has 2 cores shared with other work: the load average is printed beside.
 """
 
 from __future__ import annotations
