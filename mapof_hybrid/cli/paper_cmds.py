@@ -10,11 +10,15 @@ from ._common import (
     input_file,
     output_dir,
     output_file,
-    progress,
     read_scenario,
     write_json,
     write_report,
 )
+from ._progress import add_quiet_argument, step_printer
+from ._sections import section_progress
+
+#: Sections of ``reproduce`` in the order build_report runs them (``analyze``: no claims).
+_SECTIONS = ("claims", "bounds", "certificates", "scenarios", "figures")
 
 
 def _add_check_paper(sub: Any) -> None:
@@ -60,6 +64,7 @@ def _add_reproduce(sub: Any) -> None:
                    "its parent must exist)")
     p.add_argument("--quick", action="store_true",
                    help="coarser LMI certificates (4 segments) for CI; same sections")
+    add_quiet_argument(p)
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
@@ -68,9 +73,10 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     from ..report.build import build_report
 
     t0 = time.perf_counter()
-    report = build_report(quick=args.quick, progress=progress)
+    with section_progress(args, _SECTIONS, "reproduce") as say:
+        report = build_report(quick=args.quick, progress=say)
     out = Path(args.out)
-    progress(f"writing {out}/report.md, report.json and {len(report.figures)} figures")
+    step_printer(args)(f"writing {out}/report.md, report.json and {len(report.figures)} figures")
     write_report(report, out)
     counts: dict[str, int] = {}
     for c in report.data.get("claims", []):
@@ -111,6 +117,7 @@ def _add_analyze(sub: Any) -> None:
                    help="output directory (default mapof-analysis/; created if missing, "
                    "its parent must exist)")
     p.add_argument("--quick", action="store_true", help="coarser LMI certificates")
+    add_quiet_argument(p)
 
 
 def _cmd_analyze(args: argparse.Namespace) -> int:
@@ -130,8 +137,9 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         T_D2=paper.DWELL.T_D2 if args.T_D2 is None else args.T_D2,
     )
     scenario = None if args.scenario is None else read_scenario(args.scenario)
-    report = build_report(gains, geometry, paper_comparison=False, scenario=scenario,
-                          dwell=dwell, quick=args.quick, progress=progress)
+    with section_progress(args, _SECTIONS[1:], "analyze") as say:
+        report = build_report(gains, geometry, paper_comparison=False, scenario=scenario,
+                              dwell=dwell, quick=args.quick, progress=say)
     out = Path(args.out)
     write_report(report, out)
     print(f"report: {out / 'report.md'}")
