@@ -25,6 +25,12 @@ Two readings of the paper are implemented (see ``docs/interpretation.md``):
     ``eta_x < zeta_x``). Offered to study the paper, whose Scenario 1 narrative it
     follows more closely (``docs/scenarios.md``); not the default.
 
+Every function that takes ``reading`` also takes a
+:class:`~mapof_hybrid.model.partition.Partition`, which makes each quantity the paper
+leaves open (goal placement, cone points, rotation and angle conventions, distance
+condition) an explicit field; the three readings are its presets
+(``Partition.preset(reading)``, same zones, boundaries and goals).
+
 Positions are in metres. All functions are pure; ``zones`` is vectorised over
 many positions.
 
@@ -38,6 +44,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import Enum, IntEnum
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -45,11 +52,15 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import GeometryError, ParameterError
 from .params import Geometry
 
+if TYPE_CHECKING:
+    from .partition import Partition
+
 __all__ = [
     "Boundaries",
     "Reading",
     "Zone",
     "active_obstacle",
+    "as_reading",
     "boundaries",
     "gamma",
     "merge_close_obstacles",
@@ -84,13 +95,26 @@ class Zone(IntEnum):
     REPULSION = 4
 
 
-def _reading(reading: Reading | str) -> Reading:
+def _reading(reading: Reading | Partition | str) -> Reading:
     try:
         return Reading(reading)
     except ValueError:
         raise ParameterError(
             f"reading must be 'literal', 'corrected' or 'minimal', got {reading!r}"
         ) from None
+
+
+def as_reading(reading: Reading | Partition | str) -> Reading | Partition:
+    """``reading`` as a :class:`Reading`, or unchanged if it is a ``Partition``."""
+    from .partition import Partition  # partition builds on this module's primitives
+
+    return reading if isinstance(reading, Partition) else _reading(reading)
+
+
+def _partition(reading: Reading | Partition | str) -> Partition | None:
+    from .partition import Partition
+
+    return reading if isinstance(reading, Partition) else None
 
 
 def _printed(reading: Reading | str) -> bool:
@@ -276,7 +300,10 @@ def gamma(z_c: ArrayLike, z_1: ArrayLike, z_2: ArrayLike, z_3: ArrayLike) -> NDA
 
 
 def virtual_goals(
-    zeta: ArrayLike, eta: ArrayLike, geometry: Geometry, reading: Reading | str = Reading.CORRECTED
+    zeta: ArrayLike,
+    eta: ArrayLike,
+    geometry: Geometry,
+    reading: Reading | Partition | str = Reading.CORRECTED,
 ) -> tuple[Array, Array]:
     """Virtual goals ``g_1*``, ``g_2*`` of Eq. (8) at ``goal_offset`` from the obstacle.
 
@@ -294,7 +321,12 @@ def virtual_goals(
     CORRECTED: the choice the literal formulas make near ``mu = 0``, made for
     every direction: ``g_1*`` on the side of zone 2 (right of ``zeta -> eta``,
     beside ``p_c2``), ``g_2*`` on the side of zone 3 (left, beside ``p_c1``).
+    A Partition: :func:`mapof_hybrid.model.partition.partition_goals`.
     """
+    if (part := _partition(reading)) is not None:
+        from .partition import partition_goals
+
+        return partition_goals(zeta, eta, geometry, part)
     rd = _reading(reading)
     z = _pt("zeta", zeta)
     p1, p2 = perpendicular_points(z, eta, geometry.r_m, rd)
@@ -310,7 +342,7 @@ def zones(
     zeta: ArrayLike,
     eta: ArrayLike,
     geometry: Geometry,
-    reading: Reading | str = Reading.CORRECTED,
+    reading: Reading | Partition | str = Reading.CORRECTED,
 ) -> NDArray[np.int64]:
     """Zone (1..4) of each position for one obstacle: the state switching rule Eq. (10).
 
@@ -336,7 +368,12 @@ def zones(
     condition; zone 2 likewise with ``p_c2``. Distance condition, LITERAL:
     ``r_m < ||eta - zeta|| < r_d`` as printed; CORRECTED:
     ``r_m <= ||xi - zeta|| < r_d`` (the obstacle is detected, Section II).
+    A Partition: :func:`mapof_hybrid.model.partition.partition_zones`.
     """
+    if (part := _partition(reading)) is not None:
+        from .partition import partition_zones
+
+        return partition_zones(xi, zeta, eta, geometry, part)
     rd = _reading(reading)
     z, e = _pt("zeta", zeta), _pt("eta", eta)
     pts = np.asarray(xi, dtype=float)
@@ -370,7 +407,7 @@ def zone_of(
     zeta: ArrayLike,
     eta: ArrayLike,
     geometry: Geometry,
-    reading: Reading | str = Reading.CORRECTED,
+    reading: Reading | Partition | str = Reading.CORRECTED,
 ) -> Zone:
     """Zone of one position (see :func:`zones`).
 
@@ -419,7 +456,7 @@ def zones_multi(
     zetas: ArrayLike,
     eta: ArrayLike,
     geometry: Geometry,
-    reading: Reading | str = Reading.CORRECTED,
+    reading: Reading | Partition | str = Reading.CORRECTED,
 ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
     """Zone and active obstacle of each position among several obstacles.
 
@@ -460,13 +497,21 @@ class Boundaries:
 
 
 def boundaries(
-    zeta: ArrayLike, eta: ArrayLike, geometry: Geometry, reading: Reading | str = Reading.CORRECTED
+    zeta: ArrayLike,
+    eta: ArrayLike,
+    geometry: Geometry,
+    reading: Reading | Partition | str = Reading.CORRECTED,
 ) -> Boundaries:
     """Circles ``r_m``, ``r_d`` and the lines carrying the wedge edges of Eq. (10).
 
     Every wedge edge of the two ``Gamma`` tests is a ray; the full line
     carrying it is returned (extra sign changes do not change the zone).
+    A Partition: :func:`mapof_hybrid.model.partition.partition_boundaries`.
     """
+    if (part := _partition(reading)) is not None:
+        from .partition import partition_boundaries
+
+        return partition_boundaries(zeta, eta, geometry, part)
     rd = _reading(reading)
     z, e = _pt("zeta", zeta), _pt("eta", eta)
     circles = [(z[0], z[1], geometry.r_m), (z[0], z[1], geometry.r_d)]

@@ -60,9 +60,10 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..errors import ParameterError, SimulationError
 from ..model.forces import control
-from ..model.geometry import Reading, Zone, _reading, boundaries, virtual_goals, zones_multi
+from ..model.geometry import Reading, Zone, as_reading, boundaries, virtual_goals, zones_multi
 from ..model.modes import closed_loop_modes
 from ..model.params import DwellTimes, Gains, Geometry, Mode, Scenario, check_scenario
+from ..model.partition import Partition
 from ..model.supervisor import Rules, _rules, earliest_switch_time, initial_state, step
 from .flow import Arc, EventFunctions, ModeFlow, first_crossing, flow_from_affine, mode_flow
 from .trajectory import HybridTrajectory, Segment, SwitchEvent, Termination
@@ -86,7 +87,7 @@ class _Problem:
     scenario: Scenario
     gains: Gains
     geometry: Geometry
-    reading: Reading
+    reading: Reading | Partition
     funcs: EventFunctions
     goals: tuple[tuple[Array, Array], ...]
     flows: dict[tuple[int, int], ModeFlow]
@@ -106,7 +107,7 @@ class _Problem:
 
 @lru_cache(maxsize=32)
 def _problem(
-    scenario: Scenario, gains: Gains, geometry: Geometry, reading: Reading,
+    scenario: Scenario, gains: Gains, geometry: Geometry, reading: Reading | Partition,
     tol_pos: float, tol_vel: float,
 ) -> _Problem:
     eta, zetas = scenario.eta, scenario.zetas
@@ -380,7 +381,7 @@ def simulate(
     geometry: Geometry,
     dwell: DwellTimes,
     *,
-    reading: Reading | str = Reading.CORRECTED,
+    reading: Reading | Partition | str = Reading.CORRECTED,
     rules: Rules | str = Rules.COROLLARY,
     horizon: float = 60.0,
     method: str = "exact",
@@ -404,8 +405,9 @@ def simulate(
     geometry : Geometry
     dwell : DwellTimes
         ``T_D1``, ``T_D2`` of Eq. (11).
-    reading : Reading, default CORRECTED
-        Partition reading (:mod:`mapof_hybrid.model.geometry`).
+    reading : Reading or Partition, default CORRECTED
+        Partition reading (:mod:`mapof_hybrid.model.geometry`), or any
+        :class:`~mapof_hybrid.model.partition.Partition`.
     rules : Rules, default COROLLARY
         Dwell rule set (:mod:`mapof_hybrid.model.supervisor`).
     horizon : float, default 60
@@ -447,7 +449,7 @@ def simulate(
     >>> tr.reached_target, [int(e.to_mode) for e in tr.events]
     (True, [3, 1])
     """
-    rd, rl = _reading(reading), _rules(rules)
+    rd, rl = as_reading(reading), _rules(rules)
     if method not in ("exact", "solve_ivp"):
         raise ParameterError(f"method must be 'exact' or 'solve_ivp', got {method!r}")
     horizon = _check_positive("horizon", horizon)

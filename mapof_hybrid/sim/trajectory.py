@@ -26,6 +26,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import ParameterError
 from ..model.geometry import Reading, Zone
 from ..model.params import DwellTimes, Gains, Geometry, Mode, Scenario
+from ..model.partition import Partition
 from ..model.supervisor import Rules
 
 __all__ = ["HybridTrajectory", "Segment", "SwitchEvent", "Termination"]
@@ -124,7 +125,7 @@ class HybridTrajectory:
     gains: Gains
     geometry: Geometry
     dwell: DwellTimes
-    reading: Reading
+    reading: Reading | Partition
     rules: Rules
     method: str
     segments: tuple[Segment, ...]
