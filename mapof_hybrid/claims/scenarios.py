@@ -15,10 +15,11 @@ from __future__ import annotations
 
 from functools import lru_cache
 
+from ..model.partition import Partition
 from ..sim.scenarios import NarrativeRow, narrative_comparison
 from .registry import ClaimResult, Status, register
 
-__all__: list[str] = []
+__all__ = ["scenario_claims_under"]
 
 _WHERE = {
     "scenario1_t_avoid": ("Section V-A", "obstacle detected, avoidance mode entered at 0.33 s"),
@@ -39,11 +40,12 @@ def _rows() -> tuple[NarrativeRow, ...]:
     return tuple(narrative_comparison())
 
 
-def _claim(cid: str) -> ClaimResult:
+def _claim(cid: str, all_rows: tuple[NarrativeRow, ...] | None = None,
+           default_key: str = "/".join(_DEFAULT)) -> ClaimResult:
     where, text = _WHERE[cid]
-    rows = [r for r in _rows() if r.claim_id == cid]
+    rows = [r for r in (_rows() if all_rows is None else all_rows) if r.claim_id == cid]
     by = {f"{r.reading}/{r.rules}": r for r in rows}
-    default = by.get("/".join(_DEFAULT))
+    default = by.get(default_key)
     matching = [k for k, r in by.items() if r.status == "match"]
     if default is not None and default.status == "match":
         status = Status.REPRODUCED
@@ -60,10 +62,23 @@ def _claim(cid: str) -> ClaimResult:
         {k: r.simulated for k, r in by.items()},
         status,
         f"Exact hybrid simulation with the paper's gains and printed dwell times, per "
-        f"reading/rules: {detail}. Default: corrected reading, Corollary 1 rules. Matching: "
+        f"reading/rules: {detail}. Default: {default_key}. Matching: "
         f"{', '.join(matching) or 'none'}. Scenario 2 starts are ours (paper.SCENARIO_2_STARTS): "
         "the paper prints none. See docs/scenarios.md.",
     )
+
+
+def scenario_claims_under(partition: Partition) -> list[ClaimResult]:
+    """The Section V claims with ``partition`` as the default reading (Corollary 1 rules).
+
+    The rows of the three readings are kept, and ``partition``'s rows (both rule sets)
+    are added: a claim is ``reproduced`` if ``partition``/corollary matches,
+    ``ambiguous`` if only another reading or rule set does. The same rule as
+    :func:`check_claims` applies to the default reading, so the two lists compare
+    claim by claim.
+    """
+    rows = _rows() + tuple(narrative_comparison(readings=(partition,)))
+    return [_claim(cid, rows, f"{partition.value}/{_DEFAULT[1]}") for cid in _WHERE]
 
 
 def _make(cid: str) -> None:

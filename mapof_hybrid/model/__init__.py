@@ -2,8 +2,9 @@
 
 Parameters (:class:`Gains`, :class:`Geometry`, :class:`DwellTimes`, :class:`Scenario`),
 the printed values of Section V (:mod:`~mapof_hybrid.model.paper`), the state-space
-partition of Eq. (2)-(10) (:mod:`~mapof_hybrid.model.geometry`), the forces and control
-law of Eq. (8), (12) (:mod:`~mapof_hybrid.model.forces`), the dwell-time supervisor of
+partition of Eq. (2)-(10) (:mod:`~mapof_hybrid.model.geometry`; the quantities it
+leaves open as a :class:`Partition`, :mod:`~mapof_hybrid.model.partition`), the forces
+and control law of Eq. (8), (12) (:mod:`~mapof_hybrid.model.forces`), the dwell-time supervisor of
 Eq. (11) (:mod:`~mapof_hybrid.model.supervisor`) and the affine modes of Eq. (16)-(19)
 (:mod:`~mapof_hybrid.model.modes`). Everything above this layer builds on these.
 :mod:`~mapof_hybrid.model.symbolic` (the same model in sympy) is not re-exported here,
@@ -22,6 +23,7 @@ from .geometry import (
     Reading,
     Zone,
     active_obstacle,
+    as_reading,
     boundaries,
     gamma,
     merge_close_obstacles,
@@ -55,6 +57,9 @@ from .params import (
     Scenario,
     check_scenario,
 )
+from .partition import (
+    Partition,
+)
 from .supervisor import (
     Rules,
     SupervisorState,
@@ -66,6 +71,7 @@ from .supervisor import (
 
 __all__ = [
     "active_obstacle",
+    "as_reading",
     "AffineMode",
     "block_matrix",
     "Boundaries",
@@ -88,6 +94,7 @@ __all__ = [
     "mode_offsets",
     "mu_angle",
     "paper",
+    "Partition",
     "perpendicular_points",
     "position_from_state",
     "Reading",

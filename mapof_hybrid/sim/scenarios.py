@@ -16,8 +16,9 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..model import paper
-from ..model.geometry import Reading, Zone
+from ..model.geometry import Reading, Zone, as_reading
 from ..model.params import DwellTimes, Gains, Geometry, Mode
+from ..model.partition import Partition
 from ..model.supervisor import Rules
 from .exact import HybridTrajectory, Termination, simulate
 
@@ -145,7 +146,8 @@ def _time_row(cid: str, paper_v: float, sim: float | None, rd: str, rl: str, not
 
 
 def narrative_comparison(
-    readings: tuple[Reading, ...] = (Reading.CORRECTED, Reading.LITERAL, Reading.MINIMAL),
+    readings: tuple[Reading | Partition, ...] = (
+        Reading.CORRECTED, Reading.LITERAL, Reading.MINIMAL),
     rules: tuple[Rules, ...] = (Rules.COROLLARY, Rules.THEOREM),
     method: str = "exact",
 ) -> list[NarrativeRow]:
@@ -156,12 +158,14 @@ def narrative_comparison(
     ``scenario2_all_reach`` (True), ``scenario2_all_avoid`` (True: every run keeps
     at least ``MU_MIN`` = 5 cm from every obstacle, the paper's minimum distance),
     ``scenario2_eight_switches`` (some start switches eight times and uses T_D2).
+    A reading may be a :class:`~mapof_hybrid.model.partition.Partition` (its
+    ``value`` labels the rows).
     """
     rows: list[NarrativeRow] = []
     nar = paper.SCENARIO_1_NARRATIVE
     for rd in readings:
         for rl in rules:
-            r, u = Reading(rd).value, Rules(rl).value
+            r, u = as_reading(rd).value, Rules(rl).value
             f = scenario1_facts(run_scenario1(reading=rd, rules=rl, method=method))
             det = f"obstacle within r_d at {f['t_detect']:.4f} s" if f["t_detect"] else ""
             rows.append(_time_row("scenario1_t_avoid", nar["t_avoid"], f["t_avoid"], r, u,
