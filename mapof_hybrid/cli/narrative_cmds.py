@@ -36,6 +36,7 @@ def _cmd_narrative_study(args: argparse.Namespace) -> int:
         claim_changes,
         narrative_grid,
         narrative_study,
+        run_key,
     )
 
     grid = narrative_grid()
@@ -48,7 +49,7 @@ def _cmd_narrative_study(args: argparse.Namespace) -> int:
           f"security disk")
     groups: dict[tuple[Any, ...], list[Any]] = {}
     for c in study.matching:
-        groups.setdefault((c.t_avoid, c.t_zone1, c.t_attract, c.min_clearance), []).append(c)
+        groups.setdefault(run_key(c), []).append(c)
     distinct = [cs[0] for cs in groups.values()]
     print(f"matching: {len(study.matching)} cases, {len(groups)} distinct runs")
     for cs in groups.values():

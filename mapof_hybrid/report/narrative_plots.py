@@ -22,7 +22,7 @@ import numpy as np
 
 from ..model import paper
 from ..sim.exact import simulate
-from ..studies.narrative import NarrativeCase, NarrativeStudy
+from ..studies.narrative import NarrativeCase, NarrativeStudy, run_key
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
@@ -37,7 +37,7 @@ def _distinct(cases: tuple[NarrativeCase, ...], n: int) -> list[NarrativeCase]:
     seen: set[tuple[Any, ...]] = set()
     out = []
     for c in cases:
-        key = (c.t_avoid, c.t_zone1, c.t_attract, c.min_clearance)
+        key = run_key(c)
         if key not in seen:
             seen.add(key)
             out.append(c)

@@ -20,8 +20,9 @@ computes them):
 ``t_attract``
     time of the first switch of ``sigma`` back to mode 1 after ``t_avoid``.
 
-Each is ``None`` when the run has no such event. ``min_clearance`` is the smallest
-distance of the UAV to the obstacle over the whole run; ``enters_security_disk`` is
+Each is ``None`` when the run has no such event. ``min_clearance`` is the exact smallest
+distance of the UAV to the obstacle over the whole run
+(:func:`mapof_hybrid.sim.clearance.trajectory_clearance`); ``enters_security_disk`` is
 ``min_clearance < r_m``. A case *matches* (:func:`narrative_matches`) when all three
 times are within :data:`MATCH_TOL` = 0.02 s of the printed ones and the security disk
 is not entered.
@@ -43,6 +44,7 @@ from ..model import paper
 from ..model.geometry import Reading, virtual_goals, zone_of
 from ..model.params import DwellTimes, Gains, Geometry, Scenario
 from ..model.partition import CHOICES, Partition, partition_cone_points, partition_goals
+from ..sim.clearance import trajectory_clearance
 from ..sim.exact import HybridTrajectory, simulate
 from ..sim.scenarios import scenario1_facts
 
@@ -57,6 +59,7 @@ __all__ = [
     "narrative_grid",
     "narrative_matches",
     "narrative_study",
+    "run_key",
     "simulate_case",
 ]
 
@@ -137,9 +140,16 @@ class NarrativeCase:
         }
 
 
+def run_key(case: NarrativeCase, digits: int = 9) -> tuple[float | None, ...]:
+    """The case's times and clearance rounded to ``digits``: equal for cases whose
+    partitions realise the same goals and cone up to rounding (for grouping)."""
+    vals = (case.t_avoid, case.t_zone1, case.t_attract, case.min_clearance)
+    return tuple(None if v is None else round(v, digits) for v in vals)
+
+
 def _clearance(tr: HybridTrajectory) -> float:
-    """Smallest UAV-obstacle distance over the run, m."""
-    return min(d for d, _ in tr.min_distance)
+    """Smallest UAV-obstacle distance over the run, m (exact, on the closed-form flow)."""
+    return trajectory_clearance(tr).distance
 
 
 def _case(p: Partition, tr: HybridTrajectory) -> NarrativeCase:
