@@ -16,6 +16,9 @@ from .build import (
 from .markdown import (
     md_table,
 )
+from .narrative_plots import (
+    plot_narrative_study,
+)
 from .plotting import (
     plot_force_map,
     plot_modes,
@@ -32,6 +35,7 @@ __all__ = [
     "md_table",
     "plot_force_map",
     "plot_modes",
+    "plot_narrative_study",
     "plot_trajectories",
     "Report",
     "scenarios_section",
