@@ -65,7 +65,7 @@ from .geometry import (
     tangent_points,
     theta_angle,
 )
-from .params import Geometry
+from .params import Geometry, as_real_array
 
 __all__ = [
     "CHOICES",
@@ -273,7 +273,7 @@ def partition_zones(
     ``p.distance_condition``.
     """
     z, e = _pt("zeta", zeta), _pt("eta", eta)
-    pts = np.asarray(xi, dtype=float)
+    pts = as_real_array("xi", xi)
     single = pts.ndim == 1
     pts = np.atleast_2d(pts)
     if pts.shape[-1] != 2 or pts.ndim != 2:
