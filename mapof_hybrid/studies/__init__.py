@@ -1,8 +1,10 @@
 """Studies: sweeps and comparisons built on the engines.
 
 Gain sweeps on the executor of :mod:`mapof_hybrid.runtime` (:mod:`~mapof_hybrid.studies.sweep`;
-what one gain point computes: :mod:`~mapof_hybrid.studies.sweep_point`) and the comparison
-of the paper's dwell times with certified ones (:mod:`~mapof_hybrid.studies.compare`).
+what one gain point computes: :mod:`~mapof_hybrid.studies.sweep_point`), the comparison
+of the paper's dwell times with certified ones (:mod:`~mapof_hybrid.studies.compare`) and
+Scenario 1's narrative against the open quantities of the partition
+(:mod:`~mapof_hybrid.studies.narrative`).
 """
 
 from __future__ import annotations
@@ -10,6 +12,14 @@ from __future__ import annotations
 from .compare import (
     DwellComparison,
     compare_dwell_times,
+)
+from .narrative import (
+    NarrativeCase,
+    NarrativeStudy,
+    claim_changes,
+    narrative_grid,
+    narrative_matches,
+    narrative_study,
 )
 from .sweep import (
     GAIN_NAMES,
@@ -26,12 +36,18 @@ from .sweep_point import (
 )
 
 __all__ = [
+    "claim_changes",
     "compare_dwell_times",
     "DwellComparison",
     "FALSIFIERS",
     "GAIN_NAMES",
     "GainSweep",
     "run_sweep",
+    "NarrativeCase",
+    "narrative_grid",
+    "narrative_matches",
+    "narrative_study",
+    "NarrativeStudy",
     "sweep_gains",
     "sweep_point",
     "sweep_tasks",
