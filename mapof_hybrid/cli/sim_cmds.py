@@ -6,14 +6,18 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from ._common import add_gain_arguments, fmt_num, gains_from_args, write_json
+from ..errors import MapofError
+from ._common import add_gain_arguments, fmt_num, gains_from_args, read_scenario, write_json
 
 
 def _add_simulate(sub: Any) -> None:
     p = sub.add_parser(
         "simulate", help="exact hybrid simulation of the paper's scenarios (Section V)"
     )
-    p.add_argument("scenario", choices=["scenario1", "scenario2"])
+    p.add_argument("scenario", nargs="?", choices=["scenario1", "scenario2"], default=None)
+    p.add_argument("--scenario", dest="scenario_file", metavar="FILE.json", default=None,
+                   help="replay a scenario file instead (start, start_velocity, target, "
+                   "obstacles; e.g. a counterexample of `safety certify`)")
     p.add_argument("--reading", choices=["literal", "corrected", "minimal"], default="corrected")
     p.add_argument("--rules", choices=["theorem", "corollary"], default="corollary")
     p.add_argument("--method", choices=["exact", "solve_ivp"], default="exact")
@@ -30,9 +34,20 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     gains = gains_from_args(args)
     kw = {"reading": args.reading, "rules": args.rules, "method": args.method,
           "horizon": args.horizon}
-    runs = ((run_scenario1(gains, **kw),) if args.scenario == "scenario1"
-            else run_scenario2(gains, **kw))
-    print(f"{args.scenario}: reading={args.reading} rules={args.rules} method={args.method} "
+    if (args.scenario is None) == (args.scenario_file is None):
+        raise MapofError("simulate needs one of scenario1, scenario2 or --scenario FILE.json")
+    if args.scenario_file is not None:
+        from ..sim.exact import simulate
+
+        sc = read_scenario(args.scenario_file)
+        runs: tuple[Any, ...] = (simulate(sc, gains, paper.GEOMETRY, paper.DWELL, **kw),)
+        args.scenario = "scenario1"  # one run: the single-run JSON record and figure
+        label = args.scenario_file
+    else:
+        runs = ((run_scenario1(gains, **kw),) if args.scenario == "scenario1"
+                else tuple(run_scenario2(gains, **kw)))
+        label = args.scenario
+    print(f"{label}: reading={args.reading} rules={args.rules} method={args.method} "
           f"T_D1={paper.DWELL.T_D1:g} s T_D2={paper.DWELL.T_D2:g} s")
     for tr in runs:
         seq = " ".join(f"{int(e.from_mode)}->{int(e.to_mode)}@{e.t:.4f}" for e in tr.events)

@@ -174,7 +174,8 @@ def build_report(
     quick: bool = False,
     figures: bool = True,
     progress: Progress | None = None,
-    sections: Sequence[str] = ("claims", "bounds", "certificates", "scenarios", "figures"),
+    sections: Sequence[str] = ("claims", "bounds", "certificates", "scenarios", "safety",
+                               "figures"),
 ) -> Report:
     """Run every analysis and assemble the report.
 
@@ -262,6 +263,13 @@ def build_report(
         parts.append(text)
         data["scenarios"] = d
         figs.update(f)
+    if "safety" in sections:
+        from .safety import safety_section
+
+        text, d = safety_section(gains, geometry, dwell, scenario=scenario, quick=quick,
+                                 progress=say)
+        parts.append(text)
+        data["safety"] = d
     if figures and "figures" in sections:
         from .scenarios import analysis_figures
 

@@ -12,6 +12,12 @@ layer: it uses the simulator (sim), the closed-form bounds (bounds) and the mode
 
 from __future__ import annotations
 
+from .certify import (
+    BoxResult,
+    SafetyCertificate,
+    StartBox,
+    certify_start_set,
+)
 from .limits import (
     SafetyLimits,
     head_on_safe_distance,
@@ -19,11 +25,20 @@ from .limits import (
     passage_from_state,
     safety_limits,
 )
+from .tube import TubeResult, boundary_functions, log_norm, tube_certificate
 
 __all__ = [
+    "boundary_functions",
+    "BoxResult",
+    "certify_start_set",
     "head_on_safe_distance",
+    "log_norm",
     "mode1_profile",
     "passage_from_state",
+    "SafetyCertificate",
     "SafetyLimits",
     "safety_limits",
+    "StartBox",
+    "tube_certificate",
+    "TubeResult",
 ]
