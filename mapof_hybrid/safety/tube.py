@@ -56,15 +56,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..model.geometry import Reading, boundaries
-from ..model.params import Geometry, Scenario
-from ..sim.flow import Arc, EventFunctions, ModeFlow, first_crossing
+from ..sim.flow import Arc, ModeFlow
 from ..sim.trajectory import HybridTrajectory, Termination
+from .sequence import Event, boundary_functions, boundary_table, centre_events
 
 __all__ = ["TubeResult", "boundary_functions", "log_norm", "tube_certificate"]
 
@@ -72,8 +70,6 @@ Array = NDArray[np.float64]
 
 _REL = 1.0 + 1e-9
 _ABS = 1e-9
-_DEDUP = 2e-7  # crossings of one function closer than this are one crossing (s)
-_MATCH = 2e-7  # a switch within this of a crossing happened at the crossing (s)
 _REFINE = 3  # times a failing step is split in eight before the box fails
 
 
@@ -106,67 +102,12 @@ def log_norm(flow: ModeFlow) -> float:
     return 0.5 * (-flow.k_d + math.hypot(flow.k_d, 1.0 - flow.s))
 
 
-def boundary_functions(
-    scenario: Scenario, geometry: Geometry, reading: Reading | str
-) -> tuple[EventFunctions, Array, NDArray[np.bool_]]:
-    """The zone boundaries (Eq. 10) as event functions, with their radii and kinds.
-
-    Returns
-    -------
-    funcs : EventFunctions
-        Circles ``r_m``, ``r_d`` and wedge lines of every obstacle, and the bisector of
-        every pair of obstacles whose detection disks overlap (the active obstacle).
-    radius : (K,) ndarray
-        Radius of each circle (0 for lines).
-    is_circle : (K,) ndarray of bool
-    """
-    funcs, radius, is_circle, _, _ = _boundary_table(scenario, geometry, reading)
-    return funcs, radius, is_circle
-
-
-def _boundary_table(
-    scenario: Scenario, geometry: Geometry, reading: Reading | str
-) -> tuple[EventFunctions, Array, NDArray[np.bool_], NDArray[np.int64], NDArray[np.int64]]:
-    """:func:`boundary_functions` plus, per function, the kind (0: ``r_m`` circle,
-    1: ``r_d`` circle, 2: wedge line, 3: bisector) and the obstacles it belongs to."""
-    rows: list[tuple[float, Any, Any, float, float, str]] = []
-    kind: list[int] = []
-    owner: list[tuple[int, int]] = []
-    zero = np.zeros(2)
-    eta, zetas = scenario.eta, scenario.zetas
-    for j, zeta in enumerate(zetas):
-        b = boundaries(zeta, eta, geometry, reading)
-        for (cx, cy, r), kd in zip(b.circles, (0, 1), strict=True):
-            rows.append((1.0, np.array([cx, cy]), zero, 0.0, r * r, f"circle {r:g} obs {j}"))
-            kind.append(kd)
-            owner.append((j, j))
-        for nx, ny, c in b.lines:
-            rows.append((0.0, zero, np.array([nx, ny]), 0.0, c, f"line obs {j}"))
-            kind.append(2)
-            owner.append((j, j))
-    for i in range(len(zetas)):
-        for j in range(i + 1, len(zetas)):
-            dz = zetas[j] - zetas[i]
-            dist = float(np.hypot(*dz))
-            if 0 < dist < 2 * geometry.r_d:
-                n = dz / dist
-                rows.append((0.0, zero, n, 0.0, float(n @ (zetas[i] + zetas[j]) / 2),
-                             f"bisector {i}|{j}"))
-                kind.append(3)
-                owner.append((i, j))
-    funcs = EventFunctions.build(rows)
-    is_circle = funcs.w_p > 0
-    radius = np.where(is_circle, np.sqrt(np.where(is_circle, funcs.k, 0.0)), 0.0)
-    return (funcs, radius, is_circle, np.array(kind, dtype=np.int64),
-            np.array(owner, dtype=np.int64).reshape(-1, 2))
-
-
 class _Ctx:
     """Fixed data of one tube: functions, obstacles, step sizes."""
 
     def __init__(self, tr: HybridTrajectory, h_max: float) -> None:
         self.tr = tr
-        self.funcs, self.radius, self.circle, self.kind, self.owner = _boundary_table(
+        self.funcs, self.radius, self.circle, self.kind, self.owner = boundary_table(
             tr.scenario, tr.geometry, tr.reading)
         # index of the r_d circle of every obstacle
         self.rd = np.array([int(np.flatnonzero((self.kind == 1) & (self.owner[:, 0] == j))[0])
@@ -296,79 +237,6 @@ def _worst(ctx: _Ctx, ev: dict[str, Array], rho: Array, i: int) -> int:
     return int(np.argmin(np.abs(g[i]) - thr))
 
 
-@dataclass(frozen=True)
-class _Event:
-    t: float
-    k: int  # crossing function, -1 for a dwell expiry
-    switch: bool
-    before: int  # segment index before / after t
-    after: int
-    source: int  # for an expiry: index (in the event list) of the switch it follows
-
-
-def _events(ctx: _Ctx) -> tuple[list[_Event], str]:
-    """Crossings of every boundary function by the centre, and its dwell expiries."""
-    tr = ctx.tr
-    segs = [s for s in tr.segments if s.t1 > s.t0]
-    found: list[tuple[float, int]] = []
-    for si, s in enumerate(segs):
-        arc = s.evaluator
-        assert isinstance(arc, Arc)  # noqa: S101 (simulate(method="exact") makes Arcs)
-        t_from = s.t0 if si == 0 else s.t0 + _DEDUP
-        while True:
-            hit = first_crossing(arc, ctx.funcs, t_from, s.t1 + _DEDUP / 2)
-            if hit is None:
-                break
-            found.append(hit)
-            t_from = hit[0] + 1e-9
-    found.sort()
-    crossings: list[tuple[float, int]] = []
-    for t, k in found:
-        if not any(kk == k and abs(t - tt) < _DEDUP for tt, kk in crossings):
-            crossings.append((t, k))
-
-    def seg_at(t: float, after: bool) -> int:
-        for i, s in enumerate(segs):
-            if (s.t0 <= t < s.t1) if after else (s.t0 < t <= s.t1):
-                return i
-        return len(segs) - 1 if not after else 0
-
-    groups: list[float] = []
-    for sw in tr.events:
-        if not groups or abs(sw.t - groups[-1]) > 1e-12 * max(1.0, sw.t):
-            groups.append(sw.t)
-    out: list[_Event] = []
-    used: set[int] = set()
-    for ts in groups:
-        match = [i for i, (tc, _) in enumerate(crossings) if abs(tc - ts) <= _MATCH]
-        if len(match) > 1:
-            return [], f"two boundaries crossed at once at t = {ts:.6f} s"
-        if match:
-            used.add(match[0])
-            out.append(_Event(ts, crossings[match[0]][1], True, seg_at(ts, False),
-                              seg_at(ts, True), -1))
-        else:
-            out.append(_Event(ts, -1, True, seg_at(ts, False), seg_at(ts, True), -1))
-    for i, (tc, k) in enumerate(crossings):
-        if i not in used and tc < tr.t_end:
-            si = seg_at(tc, True)
-            out.append(_Event(tc, k, False, si, si, -1))
-    out.sort(key=lambda e: e.t)
-    dwell = tr.dwell
-    fixed: list[_Event] = []
-    for e in out:
-        if e.k < 0:
-            src = [i for i, f in enumerate(fixed) if f.switch and f.t < e.t - 1e-12]
-            if not src:
-                return [], f"a switch at t = {e.t:.6f} s with no crossing and no dwell"
-            gap = e.t - fixed[src[-1]].t
-            if min(abs(gap - dwell.T_D1), abs(gap - dwell.T_D2)) > 1e-9:
-                return [], f"a switch at t = {e.t:.6f} s is neither a crossing nor an expiry"
-            e = _Event(e.t, -1, True, e.before, e.after, src[-1])
-        fixed.append(e)
-    return fixed, ""
-
-
 def _jump(gains_flow: tuple[ModeFlow, ModeFlow], xi: Array, v: Array) -> tuple[float, float]:
     """``|f_p - f_q|`` at the centre state and its Lipschitz factor (velocity part)."""
     fp, fq = gains_flow
@@ -397,7 +265,7 @@ def tube_certificate(
     if tr.termination not in (Termination.TARGET_REACHED, Termination.HORIZON):
         return TubeResult(False, -math.inf, 0.0, f"centre run ended by {tr.termination.value}")
     ctx = _Ctx(tr, h_max)
-    events, why = _events(ctx)
+    events, why = centre_events(tr, ctx.funcs)
     if why:
         return TubeResult(False, -math.inf, 0.0, why)
     segs = [s for s in tr.segments if s.t1 > s.t0]
@@ -490,7 +358,7 @@ def tube_certificate(
 
 
 def _window(
-    ctx: _Ctx, e: _Event, w: float, arc_b: Arc, arc_a: Arc, t_ref: float,
+    ctx: _Ctx, e: Event, w: float, arc_b: Arc, arc_a: Arc, t_ref: float,
     rho_ref: float, nu_ref: float, last_switch: tuple[float, float] | None,
     hold_b: bool = False, hold_a: bool = False,
 ) -> tuple[tuple[float, float, float, float] | None, str]:
@@ -529,6 +397,25 @@ def _window(
         why = _bracket(ctx, e, w, arc_b, t_ref, rho_ref, nu_ref)
         if why:
             return None, why
+        # the start's own g_k (whatever mode it is in) is strictly monotone over the
+        # window, so it crosses once and does not come back before t + w
+        k = e.k
+        d = np.concatenate([evb["dg"][:, k], eva["dg"][:, k]])
+        if not (np.all(d > 0) or np.all(d < 0)):
+            return None, f"crossing at t = {t:.4f} s is not transversal over its window"
+        slope = math.inf
+        for ev in (evb, eva):
+            ad = np.abs(ev["dg"][:, k])
+            piece = 0.5 * (ad[:-1] + ad[1:]) - ev["M"][:, k] * ev["h"] / 2
+            slope = min(slope, float(np.min(piece)))
+        if ctx.circle[k]:
+            Rc = max(float(np.max(np.hypot(*(ev["xi"] - ctx.funcs.c[k]).T)))
+                     for ev in (evb, eva)) + V * w / min(nb, na)
+            dprime = 2.0 * (rho * (V + eps) + Rc * eps)
+        else:
+            dprime = eps
+        if slope <= dprime * _REL + _ABS:
+            return None, f"crossing at t = {t:.4f} s: slope too small after the switch"
         if last_switch is not None:
             tk, wk = last_switch
             dw = ctx.tr.dwell
@@ -540,7 +427,7 @@ def _window(
 
 
 def _bracket(
-    ctx: _Ctx, e: _Event, w: float, arc: Arc, t_ref: float, rho_ref: float, nu_ref: float,
+    ctx: _Ctx, e: Event, w: float, arc: Arc, t_ref: float, rho_ref: float, nu_ref: float,
 ) -> str:
     """Every start crosses ``g_k`` exactly once within ``w`` of the centre's crossing.
 
@@ -583,7 +470,7 @@ def _bracket(
     return ""
 
 
-def _skippable(ctx: _Ctx, e: _Event, arc: Arc, hold_until: float) -> bool:
+def _skippable(ctx: _Ctx, e: Event, arc: Arc, hold_until: float) -> bool:
     """A crossing that changes no mode for the centre and likely none for the box.
 
     Only a heuristic choice of where to put windows: skipping is sound because the
