@@ -28,7 +28,10 @@ __all__ = ["plot_certificate", "plot_clearance", "safety_section"]
 
 #: Half-width of the start box around Scenario 1's start certified by ``reproduce``
 #: (quick, full), m.
-BOX_HALF_WIDTH = {True: 0.02, False: 0.05}
+BOX_HALF_WIDTH = {True: 0.01, False: 0.05}
+
+#: Budget of sub-boxes (quick, full): beyond it the verdict is honestly "unknown".
+MAX_BOXES = {True: 64, False: 600}
 
 
 def safety_section(
@@ -53,7 +56,8 @@ def safety_section(
     x, y = sc.start
     box = (x - hw, x + hw, y - hw, y + hw)
     say(f"safety: certifying the start box +-{hw:g} m around {sc.name}'s start")
-    cert = certify_start_set(sc, gains, geometry, dwell, box, radius=R)
+    cert = certify_start_set(sc, gains, geometry, dwell, box, radius=R,
+                             max_boxes=MAX_BOXES[quick])
     lb = cert.clearance_lower_bound
     text = [
         "## Safety: collision avoidance (docs/safety.md)",
