@@ -30,6 +30,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "paper_cmds",
     "study_cmds",
     "narrative_cmds",
+    "safety_cmds",
 )
 
 Command = tuple[Callable[[Any], None], Callable[[argparse.Namespace], int]]
