@@ -13,6 +13,13 @@ Eq. 10) into the applied mode ``sigma(t)``. Two rule sets:
     a stable mode switches to 4 at once (``T_D1 = 0`` for that transition);
     mode 4 is left at once; a stable mode entered from 4 waits ``T_D2`` before
     the next stable-to-stable switch, any other stable mode ``T_D1``.
+``Rules.PROMPT`` (not in the paper: an opt-in remedy studied in
+    :mod:`mapof_hybrid.safety.remedy`)
+    COROLLARY, except that a switch out of the attraction mode 1 into an avoidance
+    mode (2, 3 or 4) is immediate: a newly detected obstacle is never ignored for
+    ``T_D1``. Leaving an avoidance mode still waits ``T_D1`` / ``T_D2``, so each
+    1 -> 2|3 -> 1 cycle lasts at least ``T_D1`` (no Zeno), but a stay in mode 1 can be
+    shorter than ``T_D1``, outside the hypotheses of Theorem 1.
 
 Before the first switch there is no "last switch" ``t_k``: by default the
 initial mode may be left at once (this is what the paper's Scenario 1 does: it
@@ -57,13 +64,16 @@ class Rules(str, Enum):
 
     THEOREM = "theorem"
     COROLLARY = "corollary"
+    PROMPT = "prompt"
 
 
 def _rules(rules: Rules | str) -> Rules:
     try:
         return Rules(rules)
     except ValueError:
-        raise ParameterError(f"rules must be 'theorem' or 'corollary', got {rules!r}") from None
+        raise ParameterError(
+            f"rules must be one of {', '.join(repr(r.value) for r in Rules)}, got {rules!r}"
+        ) from None
 
 
 @dataclass(frozen=True)
@@ -116,15 +126,17 @@ def required_dwell(
     -------
     float
         0 out of mode 4; for a switch into 4, ``T_D1`` (THEOREM) or 0
-        (COROLLARY); stable to stable, ``T_D2`` if the current mode was entered
-        from mode 4, else ``T_D1``.
+        (COROLLARY, PROMPT); stable to stable, ``T_D2`` if the current mode was
+        entered from mode 4, else ``T_D1``; out of mode 1 under PROMPT, 0.
     """
     r = _rules(rules)
     tgt = _mode(target)
     if state.mode is Mode.REPULSION:
         return 0.0
+    if r is Rules.PROMPT and state.mode is Mode.ATTRACTION:
+        return 0.0
     if tgt is Mode.REPULSION:
-        return 0.0 if r is Rules.COROLLARY else dwell.T_D1
+        return dwell.T_D1 if r is Rules.THEOREM else 0.0
     return dwell.T_D2 if state.from_repulsion else dwell.T_D1
 
 

@@ -87,15 +87,17 @@ def test_dwell_never_violated(seq, rules):
             assert s.mode == sigma_s  # a switch always goes to the current zone
             if prev.switches > 0 and prev.mode is not Mode.REPULSION:
                 elapsed = t - prev.t_switch
-                if s.mode is Mode.REPULSION:
-                    need = 0.0 if rules is Rules.COROLLARY else D.T_D1
+                if rules is Rules.PROMPT and prev.mode is Mode.ATTRACTION:
+                    need = 0.0  # PROMPT: avoidance out of mode 1 at once
+                elif s.mode is Mode.REPULSION:
+                    need = D.T_D1 if rules is Rules.THEOREM else 0.0
                 else:
                     need = D.T_D2 if prev.from_repulsion else D.T_D1
                 assert elapsed >= need - 1e-9
             history.append((t, s.mode, prev.mode is Mode.REPULSION))
         if prev.mode is Mode.REPULSION and sigma_s != 4:
             assert s.mode == sigma_s  # mode 4 is left at once
-        if rules is Rules.COROLLARY and sigma_s == 4:
+        if rules is not Rules.THEOREM and sigma_s == 4:
             assert s.mode is Mode.REPULSION
     assert s.switches == len(history) - 1
 

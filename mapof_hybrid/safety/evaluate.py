@@ -1,0 +1,207 @@
+"""The falsifier's objective: simulate scenarios and measure their clearance.
+
+One function, :func:`evaluate_scenarios`, turns scenarios into :class:`Outcome` values
+(clearance to the nearest obstacle, which obstacle, when, how the run ended); every
+optimizer of :mod:`mapof_hybrid.safety.falsify` goes through it, so the simulation
+backend (reference :func:`~mapof_hybrid.sim.exact.simulate` loop, a process pool) is
+chosen in one place. :func:`trajectory_min_clearance` is the one place that measures a
+trajectory. Robustness is ``clearance - radius`` (smaller is worse; negative is a
+violation of the minimum distance mu = 5 cm of Section V).
+
+References
+----------
+Archila, Vande Wouwer, Schiffer, Section V ("the minimum distance between the UAV and
+the obstacle is mu = 5 cm").
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from ..errors import ParameterError
+from ..model import paper
+from ..model.geometry import Reading
+from ..model.params import DwellTimes, Gains, Geometry, Scenario
+from ..model.supervisor import Rules
+from ..sim.exact import HybridTrajectory, simulate
+
+__all__ = [
+    "Outcome",
+    "SimSettings",
+    "evaluate_scenarios",
+    "scenario_record",
+    "trajectory_min_clearance",
+]
+
+
+@dataclass(frozen=True)
+class SimSettings:
+    """What is held fixed while scenarios vary: the controller and the simulator options.
+
+    Defaults are the paper's (Section V) and those of ``mapof-hybrid simulate``, so a
+    counterexample saved by the falsifier replays with ``simulate --scenario FILE``.
+    """
+
+    gains: Gains = paper.GAINS
+    geometry: Geometry = paper.GEOMETRY
+    dwell: DwellTimes = paper.DWELL
+    reading: Reading = Reading.CORRECTED
+    rules: Rules = Rules.COROLLARY
+    horizon: float = 60.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "reading", Reading(self.reading))
+        object.__setattr__(self, "rules", Rules(self.rules))
+        h = float(self.horizon)
+        if not (math.isfinite(h) and h > 0):
+            raise ParameterError(f"horizon must be finite and > 0, got {self.horizon!r}")
+        object.__setattr__(self, "horizon", h)
+
+    def simulate(self, scenario: Scenario) -> HybridTrajectory:
+        """The exact hybrid run of ``scenario`` under these settings."""
+        return simulate(scenario, self.gains, self.geometry, self.dwell,
+                        reading=self.reading, rules=self.rules, horizon=self.horizon)
+
+    def as_dict(self) -> dict[str, Any]:
+        g, ge, d = self.gains, self.geometry, self.dwell
+        return {
+            "gains": {"k_eta": g.k_eta, "k_zeta": g.k_zeta, "k_d": g.k_d, "k_g": g.k_g},
+            "geometry": {"r_m": ge.r_m, "r_d": ge.r_d, "goal_offset": ge.goal_offset},
+            "dwell": {"T_D1": d.T_D1, "T_D2": d.T_D2},
+            "reading": self.reading.value, "rules": self.rules.value,
+            "horizon": self.horizon,
+        }
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """Clearance of one simulated scenario.
+
+    Attributes
+    ----------
+    clearance : float
+        ``min_t min_j ||xi(t) - zeta_j||`` over the run, m (``inf`` without obstacles).
+    obstacle : int
+        Index of the closest obstacle (-1 if none).
+    time : float
+        When the minimum is reached, s.
+    termination : str
+        :class:`~mapof_hybrid.sim.trajectory.Termination` value of the run.
+    time_to_target : float or None
+        s, None if the target was not reached.
+    """
+
+    clearance: float
+    obstacle: int
+    time: float
+    termination: str
+    time_to_target: float | None = field(default=None)
+
+    def robustness(self, radius: float) -> float:
+        """``clearance - radius``, m (negative: the minimum distance is violated)."""
+        return self.clearance - radius
+
+
+def trajectory_min_clearance(tr: HybridTrajectory) -> tuple[float, int, float]:
+    """``(distance, obstacle, time)`` of the closest approach to any obstacle.
+
+    The single place the falsifier measures a run (so the exact clearance of
+    :mod:`mapof_hybrid.sim.clearance` replaces the sampled one here and only here).
+    """
+    md = tr.min_distance
+    if not md:
+        return math.inf, -1, 0.0
+    j = min(range(len(md)), key=lambda i: md[i][0])
+    return float(md[j][0]), j, float(md[j][1])
+
+
+def _outcome(tr: HybridTrajectory) -> Outcome:
+    d, j, t = trajectory_min_clearance(tr)
+    return Outcome(d, j, t, tr.termination.value, tr.time_to_target)
+
+
+def scenario_record(scenario: Scenario) -> dict[str, Any]:
+    """The scenario-file JSON of ``scenario`` (read by ``simulate --scenario``).
+
+    Floats are kept as Python floats, which :mod:`json` writes with ``repr``: the
+    file reads back to the identical scenario, so the run replays exactly.
+    """
+    return {
+        "name": scenario.name,
+        "start": list(scenario.start),
+        "start_velocity": list(scenario.start_velocity),
+        "target": list(scenario.target),
+        "obstacles": [list(z) for z in scenario.obstacles],
+    }
+
+
+def _scenario_from_record(rec: dict[str, Any]) -> Scenario:
+    return Scenario(start=rec["start"], target=rec["target"], obstacles=rec["obstacles"],
+                    start_velocity=rec["start_velocity"], name=rec["name"])
+
+
+def _settings_from_dict(d: dict[str, Any]) -> SimSettings:
+    return SimSettings(Gains(**d["gains"]), Geometry(**d["geometry"]), DwellTimes(**d["dwell"]),
+                       Reading(d["reading"]), Rules(d["rules"]), d["horizon"])
+
+
+def evaluate_task(task: dict[str, Any]) -> dict[str, Any]:
+    """Picklable task function of the parallel path: one scenario -> its outcome record."""
+    o = _outcome(_settings_from_dict(task["settings"]).simulate(
+        _scenario_from_record(task["scenario"])))
+    return {"clearance": o.clearance if math.isfinite(o.clearance) else None,
+            "obstacle": o.obstacle, "time": o.time, "termination": o.termination,
+            "time_to_target": o.time_to_target}
+
+
+def evaluate_scenarios(
+    scenarios: Sequence[Scenario],
+    settings: SimSettings,
+    *,
+    workers: int = 1,
+    progress: Callable[[int], None] | None = None,
+) -> list[Outcome]:
+    """Simulate every scenario and return its :class:`Outcome`, in order.
+
+    Parameters
+    ----------
+    scenarios : sequence of Scenario
+        Already checked with :func:`~mapof_hybrid.model.params.check_scenario`.
+    settings : SimSettings
+    workers : int, default 1
+        1: in this process (reference simulator loop). > 1: a local process pool
+        through :func:`mapof_hybrid.runtime.run_tasks`.
+    progress : callable, optional
+        Called with the number of runs finished.
+
+    Raises
+    ------
+    ParameterError
+        ``workers < 1``, or ``workers > 1`` without :mod:`mapof_hybrid.runtime`.
+    """
+    if not isinstance(workers, int) or workers < 1:
+        raise ParameterError(f"workers must be an integer >= 1, got {workers!r}")
+    if workers == 1 or len(scenarios) < 2:
+        out = []
+        for sc in scenarios:
+            out.append(_outcome(settings.simulate(sc)))
+            if progress is not None:
+                progress(1)
+        return out
+    try:
+        from ..runtime import run_tasks  # type: ignore[import-not-found,unused-ignore]
+    except ImportError:
+        raise ParameterError(
+            "workers > 1 needs mapof_hybrid.runtime.run_tasks, which this installation "
+            "lacks; use workers=1"
+        ) from None
+    sd = settings.as_dict()
+    tasks = [{"key": str(i), "scenario": scenario_record(sc), "settings": sd}
+             for i, sc in enumerate(scenarios)]
+    recs = run_tasks(evaluate_task, tasks, workers=workers, progress=progress)
+    return [Outcome(math.inf if r["clearance"] is None else float(r["clearance"]),
+                    int(r["obstacle"]), float(r["time"]), str(r["termination"]),
+                    r["time_to_target"]) for r in recs]
