@@ -44,6 +44,7 @@ SAME_LAYER = {
     ("studies", "claims"),  # studies orchestrate the other studies
     ("studies", "validate"),
     ("studies", "safety"),
+    ("claims", "safety"),  # the collision_avoidance claim's verdict comes from the falsifier
 }
 
 

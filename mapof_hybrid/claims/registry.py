@@ -106,8 +106,11 @@ class _Entry:
 _REGISTRY: dict[str, _Entry] = {}
 
 #: Modules that register further claims when imported (the simulator's scenario
-#: claims); :func:`check_claims` imports them.
-PLUGIN_MODULES: tuple[str, ...] = ("mapof_hybrid.claims.scenarios",)
+#: claims, the falsifier's collision-avoidance claim); :func:`check_claims` imports them.
+PLUGIN_MODULES: tuple[str, ...] = (
+    "mapof_hybrid.claims.scenarios",
+    "mapof_hybrid.claims.safety",
+)
 
 
 def register(

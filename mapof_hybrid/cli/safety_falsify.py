@@ -1,0 +1,122 @@
+"""``mapof-hybrid safety falsify``: search for starts that violate the minimum distance.
+
+The pair ``(_add_falsify, _cmd_falsify)`` is registered in the ``safety`` command group
+(:mod:`mapof_hybrid.cli.safety_cmds`). ``_add_falsify`` receives the group's
+subparsers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from ..errors import MapofError
+from ._common import add_gain_arguments, gains_from_args, write_json
+from ._progress import add_quiet_argument, progress_bar
+
+__all__ = ["_add_falsify", "_cmd_falsify"]
+
+
+def _add_falsify(sub: Any) -> None:
+    p = sub.add_parser(
+        "falsify",
+        help="search starts / layouts for runs closer than the radius to an obstacle "
+        "(Section V: mu = 5 cm)",
+        description="Falsify the minimum-distance claim of Section V: minimize the exact "
+        "clearance minus the radius over a search space with a seeded optimizer.",
+    )
+    src = p.add_mutually_exclusive_group()
+    src.add_argument("--preset", default=None,
+                     help="named search space: scenario2 (default), scenario2-layouts")
+    src.add_argument("--space", metavar="FILE.json",
+                     help="search space file (schema: docs/safety.md)")
+    p.add_argument("--optimizer", choices=["random", "de", "cmaes"], default="random")
+    p.add_argument("--budget", type=int, default=200, metavar="N",
+                   help="number of simulations (200)")
+    p.add_argument("--seed", type=int, default=0, metavar="S")
+    p.add_argument("--radius", type=float, default=0.05, metavar="R",
+                   help="collision radius, m (mu = 0.05 m, Section V)")
+    p.add_argument("--reading", choices=["literal", "corrected", "minimal"], default="corrected")
+    p.add_argument("--rules", choices=["theorem", "corollary", "prompt"], default="corollary",
+                   help="dwell rules; 'prompt' is the remedy of docs/safety.md")
+    p.add_argument("--horizon", type=float, default=60.0, metavar="SECONDS")
+    add_gain_arguments(p)
+    p.add_argument("--workers", type=int, default=1, metavar="N",
+                   help="simulations in parallel (local processes)")
+    p.add_argument("--json", metavar="FILE", help="write the result as JSON")
+    p.add_argument("--save", metavar="FILE.json",
+                   help="write the worst scenario as a scenario file (simulate --scenario)")
+    p.add_argument("--plot", metavar="FILE.png",
+                   help="robustness against simulations, worst run, clearance over time")
+    add_quiet_argument(p)
+
+
+def _cmd_falsify(args: argparse.Namespace) -> int:
+    from ..model import paper
+    from ..safety.evaluate import SimSettings, scenario_record
+    from ..safety.falsify import falsify
+    from ..safety.mechanism import explain
+    from ..safety.space import load_space, preset_space
+
+    space = load_space(args.space) if args.space else preset_space(args.preset or "scenario2")
+    settings = SimSettings(gains=gains_from_args(args), geometry=paper.GEOMETRY,
+                           dwell=paper.DWELL, reading=args.reading, rules=args.rules,
+                           horizon=args.horizon)
+    with progress_bar(args, args.budget, f"falsify ({args.optimizer})") as advance:
+        res = falsify(space, optimizer=args.optimizer, budget=args.budget, seed=args.seed,
+                      radius=args.radius, settings=settings, workers=args.workers,
+                      progress=advance)
+    if not res.best:
+        raise MapofError(f"no feasible sample in {res.rejected} proposals: "
+                         f"{res.rejection_example}")
+    best = res.best[0]
+    mech = explain(best.scenario, settings, res.radius)
+    fv = "none" if res.first_violation is None else str(res.first_violation)
+    print(f"safety falsify: space {space.name!r} ({space.dim} free coordinates), optimizer "
+          f"{res.optimizer}, seed {res.seed}, rules {settings.rules.value}")
+    print(f"  simulations {res.evaluations}/{res.budget}, rejected (infeasible) "
+          f"{res.rejected}, first violation at simulation {fv}")
+    print(f"  best clearance {best.clearance:.6g} m (radius {res.radius:g} m, robustness "
+          f"{best.robustness:+.6g} m) at simulation {best.evaluation}: start "
+          f"{best.scenario.start}")
+    print(f"  mechanism: {mech.explanation}")
+    for c in res.best[1:]:
+        print(f"  also: clearance {c.clearance:.6g} m, start {c.scenario.start}")
+    if args.save:
+        Path(args.save).parent.mkdir(parents=True, exist_ok=True)
+        # json writes floats with repr: the file replays to the identical scenario
+        Path(args.save).write_text(json.dumps(scenario_record(best.scenario), indent=2) + "\n")
+        print(f"scenario written to {args.save}")
+    if args.json:
+        d = res.as_dict()
+        d["mechanism"] = mech.as_dict()
+        write_json(args.json, d)
+        print(f"JSON written to {args.json}")
+    if args.plot:
+        _plot(res, settings.simulate(best.scenario), args.plot)
+        print(f"figure written to {args.plot}")
+    return 0
+
+
+def _plot(res: Any, tr: Any, path: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..report.safety_plots import (
+        plot_clearance,
+        plot_robustness_history,
+        plot_worst_trajectory,
+    )
+
+    fig, (a1, a2, a3) = plt.subplots(3, 1, figsize=(8, 11), height_ratios=[1, 1.6, 1])
+    plot_robustness_history(res, a1)
+    plot_worst_trajectory(tr, a2, res.radius)
+    plot_clearance(tr, a3, res.radius)
+    fig.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

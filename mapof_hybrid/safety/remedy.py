@@ -1,0 +1,184 @@
+"""Remedies for the counterexamples, checked by the same falsifier, with their cost.
+
+A remedy is a change of :class:`~mapof_hybrid.safety.evaluate.SimSettings` (rules of the
+supervisor, gains, dwell times); the paper's settings are the baseline. The comparison
+(:func:`compare_remedy`) runs the falsifier with the *same* optimizer, budget and seed on
+each search space under both settings (effect: the best clearance found), re-simulates
+the baseline's counterexamples under the remedy, and measures the time to target on the
+paper's scenarios (Scenario 1 and our eight Scenario 2 starts) and on those layouts
+(cost).
+
+Registered remedies (:data:`REMEDIES`):
+
+``prompt``
+    :attr:`~mapof_hybrid.model.supervisor.Rules.PROMPT`: the Corollary-1 rules, except
+    that the switch out of the attraction mode into an avoidance mode is immediate
+    (the ``T_D1`` hold that ignores a newly detected obstacle is dropped). It targets the
+    mechanism found by :mod:`mapof_hybrid.safety.mechanism`: mode 1, released by a dwell
+    expiry, accelerates towards the target while the next obstacle's avoidance request is
+    held by ``T_D1``, and mode 4 alone cannot stop a 20 m/s radial entry.
+
+References
+----------
+Archila, Vande Wouwer, Schiffer, Eq. (11), Theorem 1, Corollary 1, Section V.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from ..errors import ParameterError
+from ..model import paper
+from ..model.params import Scenario
+from ..model.supervisor import Rules
+from .evaluate import SimSettings, evaluate_scenarios, scenario_record
+from .falsify import FalsificationResult, falsify
+from .space import SearchSpace
+
+__all__ = ["REMEDIES", "RemedyComparison", "RunCost", "compare_remedy", "paper_scenarios"]
+
+#: Named remedies (module docstring): name -> settings.
+REMEDIES: dict[str, SimSettings] = {"prompt": SimSettings(rules=Rules.PROMPT)}
+
+
+def paper_scenarios() -> tuple[Scenario, ...]:
+    """Scenario 1 and Scenario 2 from each of our eight starts (Section V)."""
+    s2 = tuple(paper.SCENARIO_2.with_start(s, name=f"scenario2 start {s}")
+               for s in paper.SCENARIO_2_STARTS)
+    return (paper.SCENARIO_1, *s2)
+
+
+@dataclass(frozen=True)
+class RunCost:
+    """One scenario under the baseline and the remedy: clearance (m), time to target (s)."""
+
+    scenario: Scenario
+    clearance: float
+    clearance_remedy: float
+    time_to_target: float | None
+    time_to_target_remedy: float | None
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"scenario": scenario_record(self.scenario), "clearance": self.clearance,
+                "clearance_remedy": self.clearance_remedy,
+                "time_to_target": self.time_to_target,
+                "time_to_target_remedy": self.time_to_target_remedy}
+
+
+def _mean_ratio(rows: Sequence[RunCost]) -> float | None:
+    r = [c.time_to_target_remedy / c.time_to_target for c in rows
+         if c.time_to_target and c.time_to_target_remedy is not None]
+    return sum(r) / len(r) if r else None
+
+
+@dataclass(frozen=True)
+class RemedyComparison:
+    """Effect and cost of one remedy against the paper's settings.
+
+    Attributes
+    ----------
+    name : str
+    baseline, remedy : tuple of FalsificationResult
+        One per search space, same optimizer, budget and seed.
+    paper_runs : tuple of RunCost
+        The paper's scenarios.
+    layout_runs : tuple of RunCost
+        The baseline's best scenarios (its counterexamples) re-run under the remedy.
+    """
+
+    name: str
+    baseline: tuple[FalsificationResult, ...]
+    remedy: tuple[FalsificationResult, ...]
+    paper_runs: tuple[RunCost, ...]
+    layout_runs: tuple[RunCost, ...]
+    settings: SimSettings = field(repr=False)
+
+    @property
+    def paper_time_ratio(self) -> float | None:
+        """Mean of time-to-target remedy / baseline over the paper's scenarios."""
+        return _mean_ratio(self.paper_runs)
+
+    @property
+    def layout_time_ratio(self) -> float | None:
+        return _mean_ratio(self.layout_runs)
+
+    @property
+    def reached_all(self) -> bool:
+        """Whether every remedied run of both tables reaches the target."""
+        return all(c.time_to_target_remedy is not None
+                   for c in self.paper_runs + self.layout_runs)
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "name": self.name, "settings": self.settings.as_dict(),
+            "spaces": [
+                {"space": b.space.name, "optimizer": b.optimizer, "budget": b.budget,
+                 "seed": b.seed, "baseline_best_clearance": b.best_clearance,
+                 "remedy_best_clearance": r.best_clearance,
+                 "baseline_first_violation": b.first_violation,
+                 "remedy_first_violation": r.first_violation}
+                for b, r in zip(self.baseline, self.remedy, strict=True)],
+            "paper_runs": [c.as_dict() for c in self.paper_runs],
+            "layout_runs": [c.as_dict() for c in self.layout_runs],
+            "paper_time_ratio": self.paper_time_ratio,
+            "layout_time_ratio": self.layout_time_ratio,
+            "reached_all": self.reached_all,
+        }
+
+
+def _costs(scenarios: Sequence[Scenario], base: SimSettings, rem: SimSettings,
+           workers: int) -> tuple[RunCost, ...]:
+    a = evaluate_scenarios(scenarios, base, workers=workers)
+    b = evaluate_scenarios(scenarios, rem, workers=workers)
+    return tuple(RunCost(s, x.clearance, y.clearance, x.time_to_target, y.time_to_target)
+                 for s, x, y in zip(scenarios, a, b, strict=True))
+
+
+def compare_remedy(
+    remedy: str | SimSettings,
+    spaces: Sequence[SearchSpace],
+    *,
+    optimizer: str = "cmaes",
+    budget: int = 200,
+    seed: int = 0,
+    radius: float = paper.MU_MIN,
+    baseline: SimSettings | None = None,
+    workers: int = 1,
+    progress: Callable[[int], None] | None = None,
+) -> RemedyComparison:
+    """Falsify each space under the baseline and under ``remedy``; measure the cost.
+
+    Parameters
+    ----------
+    remedy : str or SimSettings
+        A name of :data:`REMEDIES` or settings.
+    spaces : sequence of SearchSpace
+    optimizer, budget, seed, radius, workers, progress
+        As in :func:`~mapof_hybrid.safety.falsify.falsify`, the same for both settings.
+    baseline : SimSettings, optional
+        The paper's by default.
+
+    Raises
+    ------
+    ParameterError
+        Unknown remedy name, no space.
+    """
+    if isinstance(remedy, str):
+        if remedy not in REMEDIES:
+            raise ParameterError(f"unknown remedy {remedy!r}; available: "
+                                 f"{', '.join(sorted(REMEDIES))}")
+        name, rem = remedy, REMEDIES[remedy]
+    else:
+        name, rem = "custom", remedy
+    if not spaces:
+        raise ParameterError("compare_remedy needs at least one search space")
+    base = SimSettings() if baseline is None else baseline
+    kw = dict(optimizer=optimizer, budget=budget, seed=seed, radius=radius, workers=workers,
+              progress=progress)
+    b = tuple(falsify(sp, settings=base, **kw) for sp in spaces)  # type: ignore[arg-type]
+    r = tuple(falsify(sp, settings=rem, **kw) for sp in spaces)  # type: ignore[arg-type]
+    layouts = [c.scenario for res in b for c in res.best]
+    return RemedyComparison(name, b, r, _costs(paper_scenarios(), base, rem, workers),
+                            _costs(layouts, base, rem, workers), rem)
