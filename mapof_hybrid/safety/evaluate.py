@@ -5,8 +5,9 @@ One function, :func:`evaluate_scenarios`, turns scenarios into :class:`Outcome` 
 optimizer of :mod:`mapof_hybrid.safety.falsify` goes through it, so the simulation
 backend (reference :func:`~mapof_hybrid.sim.exact.simulate` loop, a process pool) is
 chosen in one place. :func:`trajectory_min_clearance` is the one place that measures a
-trajectory. Robustness is ``clearance - radius`` (smaller is worse; negative is a
-violation of the minimum distance mu = 5 cm of Section V).
+trajectory (the exact clearance of :mod:`mapof_hybrid.sim.clearance`). Robustness is
+``clearance - radius`` (smaller is worse; negative is a violation of the minimum
+distance mu = 5 cm of Section V).
 
 References
 ----------
@@ -26,6 +27,7 @@ from ..model import paper
 from ..model.geometry import Reading
 from ..model.params import DwellTimes, Gains, Geometry, Scenario
 from ..model.supervisor import Rules
+from ..sim.clearance import trajectory_clearance
 from ..sim.exact import HybridTrajectory, simulate
 
 __all__ = [
@@ -108,14 +110,12 @@ class Outcome:
 def trajectory_min_clearance(tr: HybridTrajectory) -> tuple[float, int, float]:
     """``(distance, obstacle, time)`` of the closest approach to any obstacle.
 
-    The single place the falsifier measures a run (so the exact clearance of
-    :mod:`mapof_hybrid.sim.clearance` replaces the sampled one here and only here).
+    The single place the falsifier measures a run: the exact clearance of
+    :func:`mapof_hybrid.sim.clearance.trajectory_clearance` (certified bracketing on the
+    closed-form flow, never sampling). ``(inf, -1, 0)`` without obstacles.
     """
-    md = tr.min_distance
-    if not md:
-        return math.inf, -1, 0.0
-    j = min(range(len(md)), key=lambda i: md[i][0])
-    return float(md[j][0]), j, float(md[j][1])
+    c = trajectory_clearance(tr)
+    return float(c.distance), int(c.obstacle), float(c.time)
 
 
 def _outcome(tr: HybridTrajectory) -> Outcome:

@@ -1,0 +1,116 @@
+"""The falsifier: budgets, seeds, rejection of infeasible samples, exact replay."""
+
+import json
+import math
+
+import pytest
+
+from mapof_hybrid import paper
+from mapof_hybrid.cli._common import read_scenario
+from mapof_hybrid.errors import ParameterError
+from mapof_hybrid.safety.evaluate import SimSettings, evaluate_scenarios, scenario_record
+from mapof_hybrid.safety.falsify import falsify
+from mapof_hybrid.safety.space import Box, SearchSpace, preset_space
+from mapof_hybrid.sim.clearance import trajectory_clearance
+from mapof_hybrid.sim.exact import simulate
+
+S2 = preset_space("scenario2")
+
+
+@pytest.fixture(scope="module")
+def random6():
+    return falsify(S2, optimizer="random", budget=6, seed=3)
+
+
+def test_budget_history_and_ranking(random6):
+    r = random6
+    assert r.evaluations == 6 == len(r.history) and r.rejected == 0
+    assert [c.robustness for c in r.best] == sorted(c.robustness for c in r.best)
+    assert r.best[0].robustness == min(r.history)
+    assert r.best_so_far[-1] == min(r.history)
+    fv = r.first_violation
+    neg = [i + 1 for i, h in enumerate(r.history) if h < 0]
+    assert fv == (neg[0] if neg else None)
+
+
+def test_seeded(random6):
+    again = falsify(S2, optimizer="random", budget=6, seed=3)
+    assert again.history == random6.history
+    assert falsify(S2, optimizer="random", budget=2, seed=4).history != random6.history[:2]
+
+
+def test_robustness_is_exact_clearance_minus_radius(random6):
+    # recompute the best one through the public simulator and clearance, independently
+    c = random6.best[0]
+    tr = simulate(c.scenario, paper.GAINS, paper.GEOMETRY, paper.DWELL)
+    assert c.clearance == trajectory_clearance(tr).distance
+    assert c.robustness == pytest.approx(c.clearance - 0.05, abs=1e-15)
+
+
+def test_counterexample_replays_exactly_from_its_file(random6, tmp_path):
+    c = random6.best[0]
+    f = tmp_path / "ce.json"
+    f.write_text(json.dumps(scenario_record(c.scenario)))
+    sc = read_scenario(str(f))
+    assert sc.start == c.scenario.start and sc.obstacles == c.scenario.obstacles
+    tr = simulate(sc, paper.GAINS, paper.GEOMETRY, paper.DWELL)
+    assert abs(trajectory_clearance(tr).distance - c.clearance) <= 1e-9
+
+
+def test_known_near_collision_is_a_violation():
+    # docs/scenarios.md: start (-5, 0) of Scenario 2 passes 0.043 m from obstacle 1; the
+    # DOP853 baseline on the original closed loop Eq. (12) gives the independent value
+    sc = paper.SCENARIO_2.with_start((-5.0, 0.0))
+    (o,) = evaluate_scenarios([sc], SimSettings())
+    ivp = simulate(sc, paper.GAINS, paper.GEOMETRY, paper.DWELL, method="solve_ivp")
+    assert o.obstacle == 1
+    assert o.clearance == pytest.approx(ivp.min_distance[1][0], abs=1e-5)
+    assert o.robustness(0.05) < 0
+
+
+def test_de_and_cmaes_respect_the_budget():
+    de = falsify(S2, optimizer="de", budget=7, seed=0)
+    assert 0 < de.evaluations <= 7
+    cm = falsify(S2, optimizer="cmaes", budget=5, seed=0)
+    assert cm.evaluations == 5
+    assert falsify(S2, optimizer="cmaes", budget=5, seed=0).history == cm.history
+
+
+def test_infeasible_samples_are_rejected_not_simulated():
+    # the start box covers obstacle (6, 0): part of it is inside the security disk
+    sp = SearchSpace(start=Box((2.0, 10.0), (-4.0, 4.0)), target=Box.point((40.0, 2.0)),
+                     obstacles=(Box.point((6.0, 0.0)),))
+    r = falsify(sp, optimizer="random", budget=5, seed=0)
+    assert r.evaluations == 5 and r.rejected > 0
+    assert "security radius" in r.rejection_example
+    for c in r.best:
+        assert math.hypot(c.scenario.start[0] - 6.0, c.scenario.start[1]) >= 3.0
+
+
+def test_all_infeasible_space_simulates_nothing():
+    sp = SearchSpace(start=Box((5.0, 7.0), (-1.0, 1.0)), target=Box.point((40.0, 2.0)),
+                     obstacles=(Box.point((6.0, 0.0)),))
+    r = falsify(sp, optimizer="random", budget=2, seed=0)
+    assert r.evaluations == 0 and r.rejected > 0 and r.best == ()
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"optimizer": "grid"}, "optimizer"),
+    ({"budget": 0}, "budget"),
+    ({"radius": -1.0}, "radius"),
+    ({"keep": 0}, "keep"),
+])
+def test_bad_arguments(kw, match):
+    with pytest.raises(ParameterError, match=match):
+        falsify(S2, **kw)
+
+
+def test_spaces_the_optimizers_cannot_search():
+    fixed = SearchSpace(start=Box.point((-5.0, 0.0)), target=Box.point((40.0, 2.0)),
+                        obstacles=(Box.point((6.0, 0.0)),))
+    with pytest.raises(ParameterError, match="nothing to search"):
+        falsify(fixed)
+    one = SearchSpace(start=Box((-6.0, -4.0), (0.0, 0.0)), target=Box.point((40.0, 2.0)),
+                      obstacles=(Box.point((6.0, 0.0)),))
+    with pytest.raises(ParameterError, match="at least 2"):
+        falsify(one, optimizer="cmaes", budget=2)
