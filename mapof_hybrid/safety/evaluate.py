@@ -22,6 +22,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from ..errors import ParameterError
 from ..model import paper
 from ..model.geometry import Reading
@@ -29,6 +31,9 @@ from ..model.params import DwellTimes, Gains, Geometry, Scenario
 from ..model.supervisor import Rules
 from ..sim.clearance import trajectory_clearance
 from ..sim.exact import HybridTrajectory, simulate
+
+#: Smallest batch per worker sent to a process pool (see :func:`evaluate_scenarios`).
+MIN_POOL_BATCH = 16
 
 __all__ = [
     "Outcome",
@@ -173,35 +178,34 @@ def evaluate_scenarios(
     settings : SimSettings
     workers : int, default 1
         1: in this process (reference simulator loop). > 1: a local process pool
-        through :func:`mapof_hybrid.runtime.run_tasks`.
+        through :func:`mapof_hybrid.runtime.run_tasks`, for batches of at least
+        :data:`MIN_POOL_BATCH` runs per worker (each call starts its pool, which costs
+        a process start and an import; smaller batches run in this process).
     progress : callable, optional
         Called with the number of runs finished.
 
     Raises
     ------
     ParameterError
-        ``workers < 1``, or ``workers > 1`` without :mod:`mapof_hybrid.runtime`.
+        ``workers < 1``.
     """
-    if not isinstance(workers, int) or workers < 1:
+    if not isinstance(workers, int | np.integer) or workers < 1:
         raise ParameterError(f"workers must be an integer >= 1, got {workers!r}")
-    if workers == 1 or len(scenarios) < 2:
+    if workers == 1 or len(scenarios) < MIN_POOL_BATCH * workers:
         out = []
         for sc in scenarios:
             out.append(_outcome(settings.simulate(sc)))
             if progress is not None:
                 progress(1)
         return out
-    try:
-        from ..runtime import run_tasks  # type: ignore[import-not-found,unused-ignore]
-    except ImportError:
-        raise ParameterError(
-            "workers > 1 needs mapof_hybrid.runtime.run_tasks, which this installation "
-            "lacks; use workers=1"
-        ) from None
+    from ..runtime import run_tasks
+
     sd = settings.as_dict()
     tasks = [{"key": str(i), "scenario": scenario_record(sc), "settings": sd}
              for i, sc in enumerate(scenarios)]
-    recs = run_tasks(evaluate_task, tasks, workers=workers, progress=progress)
+    chunk = max(1, len(tasks) // (4 * workers))
+    recs = run_tasks(evaluate_task, tasks, workers=int(workers), progress=progress,
+                     chunk=chunk)
     return [Outcome(math.inf if r["clearance"] is None else float(r["clearance"]),
                     int(r["obstacle"]), float(r["time"]), str(r["termination"]),
                     r["time_to_target"]) for r in recs]

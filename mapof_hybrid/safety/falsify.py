@@ -348,7 +348,8 @@ def falsify(
     f = _Counter(space, st, int(budget), r, workers, progress, f"{optimizer} seed {seed}")
     try:
         if optimizer == "random":
-            _run_random(f, space, seed, batch=64)
+            # one batch per pool when parallel (a pool is started per batch)
+            _run_random(f, space, seed, batch=64 if workers == 1 else int(budget))
         elif optimizer == "de":
             _run_de(f, space, seed, int(budget))
         else:

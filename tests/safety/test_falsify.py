@@ -114,3 +114,12 @@ def test_spaces_the_optimizers_cannot_search():
                       obstacles=(Box.point((6.0, 0.0)),))
     with pytest.raises(ParameterError, match="at least 2"):
         falsify(one, optimizer="cmaes", budget=2)
+
+
+def test_process_pool_gives_the_same_outcomes(monkeypatch):
+    import mapof_hybrid.safety.evaluate as ev
+
+    monkeypatch.setattr(ev, "MIN_POOL_BATCH", 1)
+    scs = [paper.SCENARIO_1, paper.SCENARIO_2.with_start((-5.0, 0.0))]
+    assert ev.evaluate_scenarios(scs, SimSettings(), workers=2) == ev.evaluate_scenarios(
+        scs, SimSettings())
