@@ -72,18 +72,19 @@ def _cmd_falsify(args: argparse.Namespace) -> int:
         raise MapofError(f"no feasible sample in {res.rejected} proposals: "
                          f"{res.rejection_example}")
     best = res.best[0]
-    mech = explain(best.scenario, settings, res.radius)
+    mechs = [explain(c.scenario, settings, res.radius) for c in res.best]
     fv = "none" if res.first_violation is None else str(res.first_violation)
+    nviol = sum(h < 0 for h in res.history)
     print(f"safety falsify: space {space.name!r} ({space.dim} free coordinates), optimizer "
           f"{res.optimizer}, seed {res.seed}, rules {settings.rules.value}")
     print(f"  simulations {res.evaluations}/{res.budget}, rejected (infeasible) "
-          f"{res.rejected}, first violation at simulation {fv}")
+          f"{res.rejected}, violating {nviol}, first violation at simulation {fv}")
     print(f"  best clearance {best.clearance:.6g} m (radius {res.radius:g} m, robustness "
           f"{best.robustness:+.6g} m) at simulation {best.evaluation}: start "
           f"{best.scenario.start}")
-    print(f"  mechanism: {mech.explanation}")
-    for c in res.best[1:]:
-        print(f"  also: clearance {c.clearance:.6g} m, start {c.scenario.start}")
+    for c, m in zip(res.best, mechs, strict=True):
+        print(f"  [{c.evaluation}] start ({c.scenario.start[0]:.4f}, "
+              f"{c.scenario.start[1]:.4f}): {m.explanation}")
     if args.save:
         Path(args.save).parent.mkdir(parents=True, exist_ok=True)
         # json writes floats with repr: the file replays to the identical scenario
@@ -91,7 +92,9 @@ def _cmd_falsify(args: argparse.Namespace) -> int:
         print(f"scenario written to {args.save}")
     if args.json:
         d = res.as_dict()
-        d["mechanism"] = mech.as_dict()
+        d["mechanism"] = mechs[0].as_dict()
+        for rec, m in zip(d["counterexamples"], mechs, strict=True):
+            rec["mechanism"] = m.as_dict()
         write_json(args.json, d)
         print(f"JSON written to {args.json}")
     if args.plot:

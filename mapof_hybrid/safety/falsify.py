@@ -114,6 +114,9 @@ class FalsificationResult:
         The reason of the first rejection.
     history : tuple of float
         Robustness of evaluation ``1..evaluations`` (index ``i - 1``), m.
+    inputs : tuple of tuple of float
+        The unit-cube point of each evaluation (``space.decode(inputs[i])`` is the
+        scenario of evaluation ``i + 1``).
     best : tuple of Counterexample
         The lowest-robustness distinct scenarios found, best first.
     space : SearchSpace
@@ -129,6 +132,7 @@ class FalsificationResult:
     rejection_example: str | None
     history: tuple[float, ...]
     best: tuple[Counterexample, ...]
+    inputs: tuple[tuple[float, ...], ...] = field(repr=False)
     space: SearchSpace = field(repr=False)
     settings: SimSettings = field(repr=False)
 
@@ -168,7 +172,9 @@ class FalsificationResult:
                                             "scenario": scenario_record(b.scenario)},
             "counterexamples": [c.as_dict() for c in self.best],
             "history": {"robustness": list(self.history),
-                        "best_so_far": list(self.best_so_far)},
+                        "best_so_far": list(self.best_so_far),
+                        "free_coordinates": list(self.space.free_names),
+                        "inputs": [list(u) for u in self.inputs]},
             "space": self.space.as_json(),
             "settings": self.settings.as_dict(),
         }
@@ -186,6 +192,7 @@ class _Counter:
         self.space, self.settings, self.budget, self.radius = space, settings, budget, radius
         self.workers, self.progress, self.tag = workers, progress, tag
         self.records: list[Counterexample] = []
+        self.inputs: list[tuple[float, ...]] = []
         self.rejected = 0
         self.proposals = 0
         self.rejection_example: str | None = None
@@ -208,6 +215,7 @@ class _Counter:
             why = self.space.feasible(sc, self.settings.geometry)
             if why is None:
                 todo.append((i, sc))
+                self.inputs.append(tuple(float(x) for x in np.clip(u, 0.0, 1.0)))
             else:
                 self.rejected += 1
                 if self.rejection_example is None:
@@ -367,6 +375,7 @@ def falsify(
         optimizer=optimizer, seed=int(seed), budget=int(budget), radius=r,
         evaluations=len(f.records), rejected=f.rejected,
         rejection_example=f.rejection_example,
-        history=tuple(c.robustness for c in f.records), best=tuple(best), space=space,
+        history=tuple(c.robustness for c in f.records), best=tuple(best),
+        inputs=tuple(f.inputs), space=space,
         settings=st,
     )

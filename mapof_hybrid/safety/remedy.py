@@ -18,6 +18,16 @@ Registered remedies (:data:`REMEDIES`):
     expiry, accelerates towards the target while the next obstacle's avoidance request is
     held by ``T_D1``, and mode 4 alone cannot stop a 20 m/s radial entry.
 
+:func:`gain_limited` (a function of the search space, not in the table)
+    the paper's rules with ``k_eta`` lowered until the peak speed of mode 1 from rest at
+    the largest start-target distance of the space
+    (:func:`~mapof_hybrid.bounds.dwell.mode1_max_speed_from_rest`, linear in the
+    distance) equals the radial entry speed whose mode-4 passage keeps the radius
+    (:func:`~mapof_hybrid.bounds.dwell.radial_speed_for_min_distance`). A heuristic, not
+    a guarantee: a run is not always at rest when mode 1 starts, nor radial when it
+    enters. The dwell times stay the printed ones (Eq. 27-28 would give others for the
+    new ``k_eta``; safety, not stability, is evaluated here).
+
 References
 ----------
 Archila, Vande Wouwer, Schiffer, Eq. (11), Theorem 1, Corollary 1, Section V.
@@ -25,8 +35,9 @@ Archila, Vande Wouwer, Schiffer, Eq. (11), Theorem 1, Corollary 1, Section V.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from ..errors import ParameterError
@@ -37,10 +48,70 @@ from .evaluate import SimSettings, evaluate_scenarios, scenario_record
 from .falsify import FalsificationResult, falsify
 from .space import SearchSpace
 
-__all__ = ["REMEDIES", "RemedyComparison", "RunCost", "compare_remedy", "paper_scenarios"]
+__all__ = [
+    "REMEDIES",
+    "RemedyComparison",
+    "RunCost",
+    "compare_remedy",
+    "gain_limited",
+    "paper_scenarios",
+]
 
 #: Named remedies (module docstring): name -> settings.
 REMEDIES: dict[str, SimSettings] = {"prompt": SimSettings(rules=Rules.PROMPT)}
+
+
+def _farthest(space: SearchSpace) -> float:
+    """Largest start-target distance over the space's boxes, m."""
+    best = 0.0
+    for sx in space.start.x:
+        for sy in space.start.y:
+            for tx in space.target.x:
+                for ty in space.target.y:
+                    best = max(best, math.hypot(tx - sx, ty - sy))
+    return best
+
+
+def gain_limited(space: SearchSpace, radius: float = paper.MU_MIN,
+                 base: SimSettings | None = None) -> SimSettings:
+    """``base`` with ``k_eta`` limited so that mode 1 from rest cannot outrun mode 4.
+
+    Parameters
+    ----------
+    space : SearchSpace
+        Gives the largest start-target distance ``D`` (box corners).
+    radius : float
+        Clearance to keep, m (``0 < radius < r_m``).
+    base : SimSettings, optional
+        The paper's settings by default.
+
+    Returns
+    -------
+    SimSettings
+        ``k_eta`` solving ``v_peak(k_eta, k_d; D) = v_c(k_zeta, k_d, r_m, radius)``,
+        or ``base`` itself if its ``k_eta`` already satisfies the inequality.
+
+    Raises
+    ------
+    ParameterError
+        ``radius`` outside ``(0, r_m)``.
+    """
+    from scipy.optimize import brentq
+
+    from ..bounds.dwell import mode1_max_speed_from_rest, radial_speed_for_min_distance
+
+    st = SimSettings() if base is None else base
+    g, r_m = st.gains, st.geometry.r_m
+    v_c = radial_speed_for_min_distance(g, r_m, radius)
+    D = _farthest(space)
+
+    def excess(k: float) -> float:
+        return mode1_max_speed_from_rest(replace(g, k_eta=k), D) - v_c
+
+    if D == 0.0 or excess(g.k_eta) <= 0:
+        return st
+    k = float(brentq(excess, 1e-9 * g.k_eta, g.k_eta, xtol=1e-12))
+    return replace(st, gains=replace(g, k_eta=k))
 
 
 def paper_scenarios() -> tuple[Scenario, ...]:

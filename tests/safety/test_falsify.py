@@ -123,3 +123,9 @@ def test_process_pool_gives_the_same_outcomes(monkeypatch):
     scs = [paper.SCENARIO_1, paper.SCENARIO_2.with_start((-5.0, 0.0))]
     assert ev.evaluate_scenarios(scs, SimSettings(), workers=2) == ev.evaluate_scenarios(
         scs, SimSettings())
+
+
+def test_inputs_decode_to_the_evaluated_scenarios(random6):
+    for c in random6.best:
+        sc = S2.decode(random6.inputs[c.evaluation - 1])
+        assert sc.start == c.scenario.start

@@ -24,7 +24,7 @@ def test_json_and_save_replay(tmp_path, capsys):
     assert _run(["--budget", "3", "--seed", "2", "--quiet", "--json", str(js),
                  "--save", str(ce)]) == 0
     out = capsys.readouterr().out
-    assert "best clearance" in out and "mechanism:" in out
+    assert "best clearance" in out and "m from obstacle" in out
     d = json.loads(js.read_text())
     assert {"best", "evaluations", "first_violation", "radius", "history"} <= set(d)
     assert {"clearance", "scenario"} <= set(d["best"])

@@ -51,3 +51,20 @@ def test_unknown_remedy():
         compare_remedy("bigger_r_m", [preset_space("scenario2")])
     with pytest.raises(ParameterError, match="at least one"):
         compare_remedy("prompt", [])
+
+
+def test_gain_limited_equates_the_closed_forms():
+    from mapof_hybrid.bounds.dwell import (
+        mode1_max_speed_from_rest,
+        radial_speed_for_min_distance,
+    )
+    from mapof_hybrid.safety.remedy import gain_limited
+
+    sp = preset_space("scenario2")
+    st = gain_limited(sp)
+    # farthest corner of the start box (-7, -7) from the target (40, 2)
+    D = ((40.0 + 7.0) ** 2 + (2.0 + 7.0) ** 2) ** 0.5
+    assert st.gains.k_eta < paper.GAINS.k_eta
+    assert mode1_max_speed_from_rest(st.gains, D) == pytest.approx(
+        radial_speed_for_min_distance(paper.GAINS, 3.0, 0.05), rel=1e-9)
+    assert st.gains.k_d == paper.GAINS.k_d and st.rules is Rules.COROLLARY
