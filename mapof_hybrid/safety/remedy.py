@@ -42,7 +42,7 @@ from typing import Any
 
 from ..errors import ParameterError
 from ..model import paper
-from ..model.params import Scenario
+from ..model.params import GAIN_RANGE, Scenario
 from ..model.supervisor import Rules
 from .evaluate import SimSettings, evaluate_scenarios, scenario_record
 from .falsify import FalsificationResult, falsify
@@ -110,7 +110,11 @@ def gain_limited(space: SearchSpace, radius: float = paper.MU_MIN,
 
     if D == 0.0 or excess(g.k_eta) <= 0:
         return st
-    k = float(brentq(excess, 1e-9 * g.k_eta, g.k_eta, xtol=1e-12))
+    lo = GAIN_RANGE[0]
+    if excess(lo) > 0:
+        raise ParameterError(f"no k_eta >= {lo:g} keeps the mode-1 peak speed over "
+                             f"{D:.4g} m below {v_c:.4g} m/s")
+    k = float(brentq(excess, lo, g.k_eta, xtol=1e-12))
     return replace(st, gains=replace(g, k_eta=k))
 
 
