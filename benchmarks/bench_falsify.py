@@ -25,6 +25,8 @@ def main() -> int:
     p.add_argument("--seeds", type=int, default=5, help="seeds per optimizer (5)")
     p.add_argument("--space", default="scenario2", choices=sorted(PRESETS))
     p.add_argument("--workers", type=int, default=1)
+    p.add_argument("--plot", metavar="FILE.png",
+                   help="best robustness against simulations, one panel per optimizer")
     args = p.parse_args()
     space = preset_space(args.space)
     print(f"space {space.name!r} ({space.dim} free coordinates), budget {args.budget}, "
@@ -32,12 +34,14 @@ def main() -> int:
     print(f"{'optimizer':>9} {'seed':>4} {'first violation':>15} {'best clearance (m)':>19}"
           f" {'rejected':>8}")
     summary = []
+    results = {}
     for opt in OPTIMIZERS:
         fvs, bests = [], []
         t0 = time.perf_counter()
         for seed in range(args.seeds):
             r = falsify(space, optimizer=opt, budget=args.budget, seed=seed,
                         workers=args.workers)
+            results.setdefault(opt, []).append(r)
             fv = r.first_violation
             fvs.append(fv)
             bests.append(r.best_clearance)
@@ -53,6 +57,21 @@ def main() -> int:
         med = f"{statistics.median(found):g}" if found else "-"
         print(f"{opt:>9} {len(found):>6}/{args.seeds:<3} {med:>22} "
               f"{statistics.median(bests):>25.3e} {wall:>8.1f}")
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from mapof_hybrid.report.safety_plots import plot_robustness_history
+
+        fig, axes = plt.subplots(1, len(results), figsize=(5 * len(results), 4), sharey=True)
+        for ax, (opt, rs) in zip(axes, results.items(), strict=True):
+            plot_robustness_history(rs, ax)
+            ax.set_title(f"{opt}, space {space.name!r}")
+        fig.tight_layout()
+        fig.savefig(args.plot, dpi=110)
+        print(f"figure written to {args.plot}")
     return 0
 
 

@@ -82,6 +82,9 @@ class Mechanism:
         The last switch ``t_k`` and ``t_k + T`` of the hold, s.
     time_in_mode4 : float
         Time in mode 4 for this obstacle during the approach, s.
+    attraction_start, attraction_speed, attraction_distance : float or None
+        When the mode-1 stay in force at the avoidance request began (s), the speed
+        (m/s) and the distance to the target (m) then; None if mode 1 was not applied.
     T_t : float
         The paper's passage time (Section V), s.
     explanation : str
@@ -108,6 +111,9 @@ class Mechanism:
     hold_from: float | None
     hold_until: float | None
     time_in_mode4: float
+    attraction_start: float | None
+    attraction_speed: float | None
+    attraction_distance: float | None
     T_t: float
     explanation: str
 
@@ -154,8 +160,8 @@ def explain_trajectory(tr: HybridTrajectory, radius: float = paper.MU_MIN) -> Me
     v_sm = critical_speed(g, r_m)
     if j < 0:
         return Mechanism(-1, d, t_star, radius, None, None, None, None, None, v_sm, None,
-                         None, None, None, None, None, None, None, None, 0.0, paper.T_T,
-                         "no obstacle")
+                         None, None, None, None, None, None, None, None, 0.0, None, None,
+                         None, paper.T_T, "no obstacle")
     zeta = tr.scenario.zetas[j]
     t_a = _approach_window(tr, j, t_star)
     # the security-disk entry: last zone-4 change of obstacle j in the window
@@ -183,6 +189,16 @@ def explain_trajectory(tr: HybridTrajectory, radius: float = paper.MU_MIN) -> Me
             and t_a <= t <= t_star]
     t_req, z_req = reqs[0] if reqs else (None, None)
     t_av = hold = h0 = h1 = None
+    a0 = a_sp = a_d = None
+    t_ref = t_req if t_req is not None else t_in
+    if t_ref is not None:
+        iv = [(a, b) for m_, a, b in tr.mode_intervals()
+              if m_ is Mode.ATTRACTION and a <= t_ref <= b]
+        if iv:
+            a0 = iv[-1][0]
+            xa, va = (x[0] for x in tr.state(a0))
+            a_sp = float(np.hypot(*va))
+            a_d = float(np.hypot(*(xa - tr.scenario.eta)))
     if t_req is not None:
         avs = [e.t for e in tr.events if e.obstacle == j and e.to_mode is not Mode.ATTRACTION
                and e.t >= t_req - _EPS_T]
@@ -199,10 +215,13 @@ def explain_trajectory(tr: HybridTrajectory, radius: float = paper.MU_MIN) -> Me
     t_end_w = next((t for t, _, a in tr.zone_changes if t > t_star and a != j), tr.t_end)
     t4 = sum(max(0.0, min(s.t1, t_end_w) - max(s.t0, t_a)) for s in tr.segments
              if s.mode is Mode.REPULSION and s.obstacle == j)
+    text = _sentence(j, d, t_star, radius, t_in, sp, vr, v_c, pred, delay, t_req, z_req,
+                     t_av, hold, h0, h1, t4)
+    if a0 is not None:
+        text += (f"; mode 1 since {a0:.3f} s, from {a_sp:.3g} m/s at {a_d:.4g} m from the "
+                 "target")
     return Mechanism(j, d, t_star, radius, t_in, sp, vr, ang, v_c, v_sm, pred, mode_in, delay,
-                     t_req, z_req, t_av, hold, h0, h1, t4, paper.T_T,
-                     _sentence(j, d, t_star, radius, t_in, sp, vr, v_c, pred, delay, t_req,
-                               z_req, t_av, hold, h0, h1, t4))
+                     t_req, z_req, t_av, hold, h0, h1, t4, a0, a_sp, a_d, paper.T_T, text)
 
 
 def _sentence(j: int, d: float, t_star: float, radius: float, t_in: float | None,

@@ -99,6 +99,7 @@ def test_all_infeasible_space_simulates_nothing():
     ({"budget": 0}, "budget"),
     ({"radius": -1.0}, "radius"),
     ({"keep": 0}, "keep"),
+    ({"optimizer": "de", "budget": 4}, "population"),
 ])
 def test_bad_arguments(kw, match):
     with pytest.raises(ParameterError, match=match):

@@ -56,3 +56,13 @@ def test_safe_run():
     m = explain_trajectory(tr)
     assert not m.violated and m.explanation.startswith("ok")
     assert m.as_dict()["obstacle"] == 0
+
+
+def test_attraction_released_by_t_d2_at_rest(corollary):
+    tr, m = corollary
+    # mode 1 starts when T_D2 releases mode 3 (entered from mode 4 at obstacle 0)
+    back = next(e for e in tr.events if e.from_mode is Mode.REPULSION and e.obstacle == 0)
+    assert m.attraction_start == pytest.approx(back.t + paper.DWELL.T_D2, abs=1e-9)
+    xi, v = (a[0] for a in tr.state(m.attraction_start))
+    assert m.attraction_speed == pytest.approx(float((v @ v) ** 0.5), abs=1e-12)
+    assert m.attraction_distance > 30.0
