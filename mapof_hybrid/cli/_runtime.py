@@ -8,24 +8,15 @@ import argparse
 from typing import Any
 
 from ..errors import MapofError
+from ._common import output_file, positive_int
 
 __all__ = ["add_executor_arguments", "executor_kwargs"]
-
-
-def _positive_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {v}")
-    return v
 
 
 def add_executor_arguments(p: argparse.ArgumentParser, *, out_help: str | None = None) -> None:
     """Add ``--workers N``, ``--scheduler ADDRESS``, ``--dask`` and ``--out FILE.jsonl``."""
     g = p.add_argument_group("executor")
-    g.add_argument("--workers", type=_positive_int, default=1, metavar="N",
+    g.add_argument("--workers", type=positive_int, default=1, metavar="N",
                    help="worker processes (default 1: in this process); a local process "
                    "pool, or a dask LocalCluster with --dask")
     g.add_argument("--scheduler", default=None, metavar="ADDRESS",
@@ -34,7 +25,7 @@ def add_executor_arguments(p: argparse.ArgumentParser, *, out_help: str | None =
     g.add_argument("--dask", action="store_true",
                    help="run --workers N on a dask.distributed LocalCluster instead of the "
                    "process pool")
-    g.add_argument("--out", default=None, metavar="FILE.jsonl", dest="study_out",
+    g.add_argument("--out", default=None, metavar="FILE.jsonl", dest="study_out", type=output_file,
                    help=out_help or "append each finished task to this JSONL file; "
                    "rerunning with the same file resumes where it stopped")
 
