@@ -1,13 +1,20 @@
-"""Safety: collision avoidance, the paper's main claim, checked three ways.
+"""Safety: collision avoidance, the paper's main claim, falsified and certified.
 
+The paper claims that the UAV keeps at least mu = 5 cm from every obstacle (Section V).
 Closed-form limits of the mode-4 passage through the security disk
 (:mod:`~mapof_hybrid.safety.limits`: critical entry speed for a clearance, the
 stable-manifold speed, the mode-1 speed peak and the largest safe head-on start
-distance) and a sound certification of the clearance over a set of starts
-(:mod:`~mapof_hybrid.safety.certify`: exact simulation of box centres plus an exact
-deviation bound of the affine flows, with the switching sequence certified common to
-the box; "proved", "violated" with a concrete counterexample, or "unknown"). A study
-layer: it uses the simulator (sim), the closed-form bounds (bounds) and the model.
+distance); falsification (:mod:`~mapof_hybrid.safety.space` the scenarios to search,
+:mod:`~mapof_hybrid.safety.evaluate` the objective, exact clearance minus radius,
+:mod:`~mapof_hybrid.safety.falsify` seeded uniform sampling, differential evolution and
+CMA-ES), what let each counterexample happen (:mod:`~mapof_hybrid.safety.mechanism`) and
+remedies measured with the same falsifier (:mod:`~mapof_hybrid.safety.remedy`); and a
+sound certification of the clearance over a set of starts
+(:mod:`~mapof_hybrid.safety.certify`, :mod:`~mapof_hybrid.safety.tube`: exact simulation
+of box centres plus an exact deviation bound of the affine flows, with the switching
+sequence certified common to the box; "proved", "violated" with a concrete
+counterexample, or "unknown"). A study layer: it uses the simulator (sim), the
+closed-form bounds (bounds) and the model.
 """
 
 from __future__ import annotations
@@ -18,6 +25,8 @@ from .certify import (
     StartBox,
     certify_start_set,
 )
+from .evaluate import Outcome, SimSettings, evaluate_scenarios, scenario_record
+from .falsify import OPTIMIZERS, Counterexample, FalsificationResult, falsify
 from .limits import (
     SafetyLimits,
     head_on_safe_distance,
@@ -25,19 +34,34 @@ from .limits import (
     passage_from_state,
     safety_limits,
 )
+from .space import PRESETS, Box, SearchSpace, load_space, preset_space, space_from_dict
 from .tube import TubeResult, boundary_functions, log_norm, tube_certificate
 
 __all__ = [
     "boundary_functions",
+    "Box",
     "BoxResult",
     "certify_start_set",
+    "Counterexample",
+    "evaluate_scenarios",
+    "FalsificationResult",
+    "falsify",
     "head_on_safe_distance",
+    "load_space",
     "log_norm",
     "mode1_profile",
+    "OPTIMIZERS",
+    "Outcome",
     "passage_from_state",
+    "preset_space",
+    "PRESETS",
     "SafetyCertificate",
     "SafetyLimits",
     "safety_limits",
+    "scenario_record",
+    "SearchSpace",
+    "SimSettings",
+    "space_from_dict",
     "StartBox",
     "tube_certificate",
     "TubeResult",
