@@ -22,7 +22,8 @@ from ..errors import MapofError
 __all__ = ["COMMAND_MODULES", "build_parser", "main"]
 
 #: Modules of this package that define subcommands (each has a ``COMMANDS`` dict).
-COMMAND_MODULES: tuple[str, ...] = ("model_cmds", "certify_cmds", "sim_cmds", "paper_cmds")
+COMMAND_MODULES: tuple[str, ...] = ("model_cmds", "certify_cmds", "sim_cmds", "paper_cmds",
+                                     "baselines_cmds")
 
 Command = tuple[Callable[[Any], None], Callable[[argparse.Namespace], int]]
 
