@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -62,6 +62,8 @@ class Apf:
     k_rep: float
     d_0: float
     name: str = "apf"
+    #: Whether ``step`` ignores its memory (runs in continuous time).
+    memoryless: ClassVar[bool] = True
 
     def __post_init__(self) -> None:
         for n in ("k_eta", "k_d", "k_rep", "d_0"):

@@ -54,7 +54,7 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -174,11 +174,11 @@ def _penalised(u_nom: Array, A: Array, b: Array, W: float) -> tuple[Array, tuple
             tol = 1e-9 * (1.0 + np.abs(b))
             inS = np.zeros(len(b), dtype=bool)
             inS[list(S)] = True
-            if np.any(viol[inS] < -tol) or np.any(viol[~inS] > tol):
+            if np.any((viol < -tol) & inS) or np.any((viol > tol) & ~inS):
                 continue
             f = float((u - u_nom) @ (u - u_nom) + W * np.sum(np.maximum(viol, 0.0) ** 2))
             if best is None or f < best[0]:
-                best = (f, u, tuple(i for i in S if viol[i] > tol))
+                best = (f, u, tuple(i for i in S if viol[i] > tol[i]))
     if best is None:  # pragma: no cover - the objective is strictly convex
         raise SimulationError("penalised CBF problem: no consistent violated set")
     return best[1], best[2]
@@ -275,6 +275,8 @@ class Cbf:
     a_2: float
     sense: float = math.inf
     name: str = "cbf"
+    #: Whether ``step`` ignores its memory (runs in continuous time).
+    memoryless: ClassVar[bool] = True
 
     def __post_init__(self) -> None:
         for n in ("k_eta", "k_d", "r", "a_1", "a_2"):
@@ -343,6 +345,10 @@ def _rows(c: Cbf | CbfQp, xi: Array, v: Array,
 
 # --------------------------------------------------------------------------- cvxpy QP
 _PROBLEMS: dict[tuple[int, float, float], Any] = {}
+#: Tight interior-point tolerances: the L1 penalty puts W ~ 1e5 in the objective, and
+#: Clarabel's defaults then leave ~2e-4 m/s^2 of error in u (measured).
+_CLARABEL_OPTS = {"tol_gap_abs": 1e-12, "tol_gap_rel": 1e-12, "tol_feas": 1e-12,
+                  "tol_ktratio": 1e-10}
 
 
 def _problem(m: int, u_max: float, W: float) -> Any:
@@ -376,7 +382,7 @@ def qp_solve_cvxpy(u_nom: ArrayLike, A: ArrayLike, b: ArrayLike, *, u_max: float
     bm = np.asarray(b, dtype=float).reshape(-1)
     prob, u, s, un, Ap, bp = _problem(len(bm), float(u_max), float(W))
     un.value, Ap.value, bp.value = np.asarray(u_nom, dtype=float), Am, bm
-    prob.solve(solver="CLARABEL")
+    prob.solve(solver="CLARABEL", **_CLARABEL_OPTS)
     if prob.status != "optimal" or u.value is None:
         raise SimulationError(f"CBF QP: solver status {prob.status!r}")
     uv, sv = np.asarray(u.value, dtype=float), np.asarray(s.value, dtype=float)
@@ -416,6 +422,8 @@ class CbfQp:
     W: float = QP_SLACK_WEIGHT
     shortcut: bool = True
     name: str = "cbf-qp"
+    #: Whether ``step`` ignores its memory (runs in continuous time).
+    memoryless: ClassVar[bool] = True
 
     def __post_init__(self) -> None:
         for n in ("k_eta", "k_d", "r", "a_1", "a_2", "W"):

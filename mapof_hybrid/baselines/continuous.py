@@ -55,7 +55,7 @@ def simulate_continuous(
     ----------
     scenario : Scenario
     controller : Apf, Cbf or CbfQp
-        Must keep no memory between steps (``initial_memory() is None``); the
+        Must keep no memory between steps (``memoryless``); the
         sampled-data MAPOF is run by :func:`mapof_hybrid.sim.exact.simulate` instead.
     horizon, rtol, atol : float
     tol_pos, tol_vel : float
@@ -77,7 +77,7 @@ def simulate_continuous(
     horizon, rtol, atol = (_positive("horizon", horizon), _positive("rtol", rtol),
                            _positive("atol", atol))
     tol_pos, tol_vel = _positive("tol_pos", tol_pos), _positive("tol_vel", tol_vel)
-    if controller.initial_memory() is not None:
+    if not getattr(controller, "memoryless", False):
         raise ParameterError(f"controller {controller.name!r} keeps memory; "
                              "simulate_continuous takes memoryless controllers")
     stall = stall or StallTest()

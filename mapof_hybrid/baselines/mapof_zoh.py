@@ -22,7 +22,7 @@ Archila, Vande Wouwer, Schiffer, Eq. (4)-(12), Table I.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -58,6 +58,8 @@ class MapofSampled:
     reading: Reading = Reading.CORRECTED
     rules: Rules = Rules.COROLLARY
     name: str = "mapof-zoh"
+    #: Whether ``step`` ignores its memory (runs in continuous time).
+    memoryless: ClassVar[bool] = False
 
     def initial_memory(self) -> Any:
         """``None``: the supervisor starts at the first sample in the zone seen there."""
