@@ -54,13 +54,20 @@ def run_controller(
     name: str, scenario: Scenario, gains: Gains, geometry: Geometry, dwell: DwellTimes, *,
     rate: float = 100.0, horizon: float = 40.0, noise: float = 0.0,
     rng: np.random.Generator | None = None, mu: float = MU_COLLISION,
-    stall: StallTest | None = None,
+    stall: StallTest | None = None, sim: str = "zoh",
 ) -> tuple[RunMetrics, Any]:
-    """One run: ``(metrics, trajectory)`` (a HybridTrajectory for ``mapof``, else a ZohRun).
+    """One run: ``(metrics, trajectory)`` (a HybridTrajectory for ``mapof``, a ZohRun for
+    ``sim="zoh"``, None for ``sim="continuous"``).
 
     ``mapof`` runs the exact simulator and so cannot see measurement noise: with
-    ``noise > 0`` it is a :class:`ParameterError` (use ``mapof-zoh``).
+    ``noise > 0`` it is a :class:`ParameterError` (use ``mapof-zoh``). ``sim`` chooses
+    how the other controllers run: ``"zoh"`` at ``rate`` Hz
+    (:func:`~mapof_hybrid.baselines.zoh.simulate_zoh`) or ``"continuous"``
+    (:func:`~mapof_hybrid.baselines.continuous.simulate_continuous`, noise-free,
+    memoryless controllers only).
     """
+    if sim not in ("zoh", "continuous"):
+        raise ParameterError(f"sim must be 'zoh' or 'continuous', got {sim!r}")
     if name == "mapof":
         if noise > 0:
             raise ParameterError("'mapof' is the exact continuous-time simulator with exact "
@@ -70,6 +77,12 @@ def run_controller(
         tr = simulate(scenario, gains, geometry, dwell, horizon=horizon)
         return exact_metrics(tr, mu=mu, stall=stall), tr
     ctrl = make_controller(name, gains, geometry, dwell)
+    if sim == "continuous":
+        if noise > 0:
+            raise ParameterError("sim='continuous' has no sampled measurements: noise must be 0")
+        from .continuous import simulate_continuous
+
+        return simulate_continuous(scenario, ctrl, horizon=horizon, mu=mu, stall=stall), None
     run: ZohRun = simulate_zoh(scenario, ctrl, rate=rate, horizon=horizon, noise=noise,
                                rng=rng, stall=stall)
     return run.metrics(mu), run

@@ -35,6 +35,9 @@ def _add_compare(sub: Any) -> None:
                         "mapof-zoh,mapof-nodwell,apf,cbf,cbf-qp)")
     p.add_argument("--rate", type=float, default=100.0, help="control rate, Hz (100)")
     p.add_argument("--horizon", type=float, default=40.0, help="s per run (40)")
+    p.add_argument("--sim", choices=["zoh", "continuous"], default="zoh",
+                   help="baselines at the control rate (zoh, default) or with solve_ivp "
+                        "(continuous: noise-free, ~1 s per run); mapof is always exact")
     p.add_argument("--workers", type=int, default=1, help="parallel processes (1)")
     p.add_argument("--noise-levels", default=None, metavar="S1,S2,...",
                    help="also run the noise study at these levels (sampled controllers)")
@@ -81,10 +84,12 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     with progress_bar(args, args.runs * n_ctrl, "compare-controllers") as advance:
         cmp_ = compare_controllers(args.runs, args.seed, noise=args.noise, controllers=names,
                                    rate=args.rate, horizon=args.horizon, workers=args.workers,
-                                   timing=not args.no_timing, progress=advance)
+                                   timing=not args.no_timing, sim=args.sim,
+                                   progress=advance)
     wall = time.perf_counter() - t0
+    how = f"sampled at {cmp_.rate:g} Hz" if cmp_.sim == "zoh" else "solve_ivp"
     print(f"compare-controllers: {cmp_.runs} random layouts (seed {cmp_.seed}), paper gains, "
-          f"noise {cmp_.noise:g} m, sampled controllers at {cmp_.rate:g} Hz "
+          f"noise {cmp_.noise:g} m, baselines {how} "
           f"(mapof: exact hybrid simulator), collision = clearance < {cmp_.mu:g} m")
     summary = cmp_.summary()
     print(_table(summary))

@@ -76,14 +76,15 @@ def controller_task(task: dict[str, Any]) -> dict[str, Any]:
     """One (run, controller): a JSON-able task in, the run's metrics out (picklable).
 
     Task keys: ``key``, ``controller``, ``scenario`` (start, target, obstacles, name),
-    ``noise``, ``noise_seed``, ``rate``, ``horizon``, ``mu``.
+    ``noise``, ``noise_seed``, ``rate``, ``horizon``, ``mu``, optionally ``sim``.
     """
     sc = Scenario(**task["scenario"])
     noise = float(task["noise"])
     rng = np.random.default_rng(int(task["noise_seed"])) if noise > 0 else None
     m, _ = run_controller(task["controller"], sc, paper.GAINS, paper.GEOMETRY, paper.DWELL,
                           rate=float(task["rate"]), horizon=float(task["horizon"]),
-                          noise=noise, rng=rng, mu=float(task["mu"]))
+                          noise=noise, rng=rng, mu=float(task["mu"]),
+                          sim=str(task.get("sim", "zoh")))
     return m.as_dict()
 
 
@@ -149,7 +150,7 @@ class ControllerComparison:
 
     Attributes
     ----------
-    runs, seed, noise, rate, horizon, mu
+    runs, seed, noise, rate, horizon, mu, sim
         The campaign (``rate`` in Hz of the sampled controllers; ``mapof`` is exact).
     controllers : tuple of str
     metrics : dict name -> tuple of RunMetrics
@@ -165,6 +166,7 @@ class ControllerComparison:
     rate: float
     horizon: float
     mu: float
+    sim: str
     controllers: tuple[str, ...]
     metrics: dict[str, tuple[RunMetrics, ...]] = field(repr=False)
     step_cost_us: dict[str, float] | None
@@ -182,7 +184,8 @@ class ControllerComparison:
         """The JSON of ``compare-controllers --json``."""
         d: dict[str, Any] = {
             "runs": self.runs, "seed": self.seed, "noise": self.noise, "rate_hz": self.rate,
-            "horizon": self.horizon, "mu": self.mu, "controllers": self.summary(),
+            "horizon": self.horizon, "mu": self.mu, "sim": self.sim,
+            "controllers": self.summary(),
             "timing_note": "step_cost_us is a wall-clock timing (the only non-deterministic "
                            "field); null with --no-timing",
         }
@@ -207,7 +210,7 @@ def _check_names(controllers: Sequence[str], noise: float) -> tuple[str, ...]:
 def compare_controllers(
     runs: int = 200, seed: int = 0, *, noise: float = 0.0,
     controllers: Sequence[str] | None = None, rate: float = 100.0, horizon: float = 40.0,
-    mu: float = MU_COLLISION, workers: int = 1, timing: bool = True,
+    mu: float = MU_COLLISION, workers: int = 1, timing: bool = True, sim: str = "zoh",
     progress: Callable[[int], None] | None = None,
 ) -> ControllerComparison:
     """Every controller on the same ``runs`` random layouts (module docstring).
@@ -231,6 +234,10 @@ def compare_controllers(
         Parallel processes (through :mod:`mapof_hybrid.runtime` when present).
     timing : bool
         Measure :func:`step_costs` (a timing: not reproducible).
+    sim : {"zoh", "continuous"}
+        How the baselines run (``mapof`` is always the exact simulator): at ``rate``
+        Hz, or with ``solve_ivp`` (noise-free; ``mapof-zoh``, ``mapof-nodwell`` refused;
+        about 1 s per run).
     progress : callable, optional
         Called with 1 after each task.
 
@@ -248,11 +255,16 @@ def compare_controllers(
         raise ParameterError(f"noise must be finite and >= 0, got {noise!r}")
     names = _check_names(controllers or (NOISY_CONTROLLERS if noise > 0
                                          else DEFAULT_CONTROLLERS), noise)
+    if sim not in ("zoh", "continuous"):
+        raise ParameterError(f"sim must be 'zoh' or 'continuous', got {sim!r}")
+    if sim == "continuous" and (noise > 0 or {"mapof-zoh", "mapof-nodwell"} & set(names)):
+        raise ParameterError("sim='continuous' runs without noise and without the "
+                             "sampled-data MAPOF variants (mapof-zoh, mapof-nodwell)")
     scs = random_layouts(int(runs), seed)
     seeds = _noise_seeds(seed, int(runs))
     tasks = [{"key": f"{i}:{c}", "controller": c, "scenario": _scenario_record(sc),
               "noise": float(noise), "noise_seed": seeds[i], "rate": float(rate),
-              "horizon": float(horizon), "mu": float(mu)}
+              "horizon": float(horizon), "mu": float(mu), "sim": sim}
              for i, sc in enumerate(scs) for c in names]
     res = _run_tasks(tasks, int(workers), progress)
     per: dict[str, list[RunMetrics]] = {c: [] for c in names}
@@ -263,7 +275,7 @@ def compare_controllers(
     costs = step_costs(names, scs[0], rate=rate) if timing else None
     return ControllerComparison(
         runs=int(runs), seed=int(seed), noise=float(noise), rate=float(rate),
-        horizon=float(horizon), mu=float(mu), controllers=names,
+        horizon=float(horizon), mu=float(mu), sim=sim, controllers=names,
         metrics={c: tuple(v) for c, v in per.items()}, step_cost_us=costs,
         scenarios=tuple(scs))
 

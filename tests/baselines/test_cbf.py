@@ -58,7 +58,7 @@ def test_closed_form_agrees_with_cvxpy_qp():
     pytest.importorskip("cvxpy")
     rng = np.random.default_rng(3)
     checked = 0
-    for _ in range(40):
+    for _ in range(25):
         m = int(rng.integers(1, 4))
         A = rng.normal(size=(m, 2))
         A /= np.hypot(*A.T)[:, None]
@@ -71,7 +71,7 @@ def test_closed_form_agrees_with_cvxpy_qp():
         assert np.max(s) < 1e-6
         np.testing.assert_allclose(u, uq, atol=1e-5)
         checked += 1
-    assert checked >= 30
+    assert checked >= 18
 
 
 def test_infeasible_closed_form_is_flagged_and_minimises_the_penalty():

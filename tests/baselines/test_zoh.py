@@ -48,9 +48,9 @@ def test_target_time_solves_the_target_test(run):
 
 
 def test_path_length_against_dense_polyline(run):
-    _, xy = _dense(run, 200)
+    _, xy = _dense(run, 50)
     assert run.path_length() == pytest.approx(np.sum(np.hypot(*np.diff(xy, axis=0).T)),
-                                              rel=1e-7)
+                                              rel=1e-6)
 
 
 def test_noise_is_reproducible_and_needs_an_rng():

@@ -79,3 +79,21 @@ def test_cli_compare_controllers(tmp_path, capsys):
     assert main(["compare-controllers", "--runs", "1", "--controllers", "pid", "--quiet"]) == 2
     assert main(["compare-controllers", "--runs", "1", "--noise-levels", "a,b",
                  "--quiet", "--no-timing", "--controllers", "apf"]) == 2
+
+
+def test_workers_give_the_same_metrics():
+    a = compare_controllers(2, 5, controllers=["apf", "cbf"], timing=False, horizon=15.0)
+    b = compare_controllers(2, 5, controllers=["apf", "cbf"], timing=False, horizon=15.0,
+                            workers=2)
+    assert a.as_dict(include_runs=True) == b.as_dict(include_runs=True)
+
+
+def test_continuous_sim_option():
+    c = compare_controllers(1, 0, controllers=["mapof", "apf"], timing=False, sim="continuous",
+                            horizon=15.0)
+    assert c.metrics["apf"][0].method == "solve_ivp" and c.metrics["mapof"][0].method == "exact"
+    z = compare_controllers(1, 0, controllers=["apf"], timing=False, horizon=15.0)
+    # 100 Hz ZOH against solve_ivp: the held repulsion shifts the APF clearance by ~5 cm
+    assert c.metrics["apf"][0].clearance == pytest.approx(z.metrics["apf"][0].clearance, abs=0.1)
+    with pytest.raises(ParameterError, match="continuous"):
+        compare_controllers(1, 0, controllers=["mapof-zoh"], timing=False, sim="continuous")
