@@ -10,6 +10,7 @@ from typing import Any
 from ..errors import MapofError
 from ._common import write_json
 from ._progress import add_quiet_argument, progress_bar
+from ._runtime import add_executor_arguments, executor_kwargs
 
 
 def _floats(text: str, what: str) -> list[float]:
@@ -38,7 +39,6 @@ def _add_compare(sub: Any) -> None:
     p.add_argument("--sim", choices=["zoh", "continuous"], default="zoh",
                    help="baselines at the control rate (zoh, default) or with solve_ivp "
                         "(continuous: noise-free, ~1 s per run); mapof is always exact")
-    p.add_argument("--workers", type=int, default=1, help="parallel processes (1)")
     p.add_argument("--noise-levels", default=None, metavar="S1,S2,...",
                    help="also run the noise study at these levels (sampled controllers)")
     p.add_argument("--noise-runs", type=int, default=None,
@@ -49,6 +49,7 @@ def _add_compare(sub: Any) -> None:
     p.add_argument("--json", metavar="FILE", help="write the summary as JSON")
     p.add_argument("--plot", metavar="FILE.png",
                    help="clearance distributions, example trajectories, noise curves")
+    add_executor_arguments(p)
     add_quiet_argument(p)
 
 
@@ -80,12 +81,14 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         c.strip() for c in args.controllers.split(",") if c.strip()]
     levels = None if args.noise_levels is None else _floats(args.noise_levels, "--noise-levels")
     n_ctrl = len(names) if names else (5 if args.noise > 0 else 4)
+    ex = executor_kwargs(args)
+    workers = ex.pop("workers")
     t0 = time.perf_counter()
     with progress_bar(args, args.runs * n_ctrl, "compare-controllers") as advance:
         cmp_ = compare_controllers(args.runs, args.seed, noise=args.noise, controllers=names,
-                                   rate=args.rate, horizon=args.horizon, workers=args.workers,
+                                   rate=args.rate, horizon=args.horizon, workers=workers,
                                    timing=not args.no_timing, sim=args.sim,
-                                   progress=advance)
+                                   progress=advance, executor=ex)
     wall = time.perf_counter() - t0
     how = f"sampled at {cmp_.rate:g} Hz" if cmp_.sim == "zoh" else "solve_ivp"
     print(f"compare-controllers: {cmp_.runs} random layouts (seed {cmp_.seed}), paper gains, "
@@ -100,7 +103,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         n = args.noise_runs or min(args.runs, 50)
         with progress_bar(args, n * 5 * len(levels), "noise study") as advance:
             study = noise_study(levels, n, args.seed, rate=args.rate, horizon=args.horizon,
-                                workers=args.workers, progress=advance)
+                                workers=workers, progress=advance, executor=ex)
         print(f"noise study: {n} layouts per level")
         print(f"{'noise m':>8s} {'controller':14s} {'collide':>7s} {'clr p5':>8s} "
               f"{'reached':>7s} {'sw/s':>7s} {'TV med':>9s}")

@@ -8,11 +8,13 @@ paper's gains, geometry and dwell times, and summarises the metrics of
 :class:`mapof_hybrid.baselines.metrics.RunMetrics` per controller.
 :func:`noise_study` repeats it over measurement-noise levels for the sampled-data
 controllers. Each (run, controller) is one task of a top-level, picklable function
-(:func:`controller_task`) so that it can go through :func:`mapof_hybrid.runtime.run_tasks`.
+(:func:`controller_task`) run by :func:`mapof_hybrid.runtime.run_tasks` (in process, on
+a local pool or on dask.distributed; resumable with a JSONL ``out`` file).
 
 Reproducibility: the layouts depend only on ``seed``; the noise of run ``i`` comes from
-the ``i``-th child of ``numpy.random.SeedSequence(seed)`` and is the same stream for
-every controller. The per-step cost (:func:`step_costs`) is a wall-clock timing and
+the ``i``-th child of ``numpy.random.SeedSequence(seed)``
+(:func:`mapof_hybrid.runtime.task_seeds`) and is the same stream for every controller.
+The per-step cost (:func:`step_costs`) is a wall-clock timing and
 the only non-deterministic number; ``timing=False`` leaves it out.
 
 Units: m, s, microseconds for step costs.
@@ -22,7 +24,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -33,6 +35,7 @@ from ..baselines.registry import CONTROLLERS, make_controller, run_controller
 from ..errors import ParameterError
 from ..model import paper
 from ..model.params import Scenario
+from ..runtime import run_tasks, task_seeds
 
 __all__ = [
     "DEFAULT_CONTROLLERS",
@@ -62,11 +65,6 @@ def random_layouts(runs: int, seed: int) -> list[Scenario]:
     return [random_scenario(rng, paper.GEOMETRY, name=f"random {seed}/{i}") for i in range(runs)]
 
 
-def _noise_seeds(seed: int, n: int) -> list[int]:
-    """One integer seed per run from ``SeedSequence(seed).spawn(n)`` (as ``task_seeds``)."""
-    return [int(s.generate_state(1)[0]) for s in np.random.SeedSequence(seed).spawn(n)]
-
-
 def _scenario_record(sc: Scenario) -> dict[str, Any]:
     return {"start": list(sc.start), "target": list(sc.target),
             "obstacles": [list(o) for o in sc.obstacles], "name": sc.name}
@@ -86,34 +84,6 @@ def controller_task(task: dict[str, Any]) -> dict[str, Any]:
                           noise=noise, rng=rng, mu=float(task["mu"]),
                           sim=str(task.get("sim", "zoh")))
     return m.as_dict()
-
-
-def _run_tasks(tasks: list[dict[str, Any]], workers: int,
-               progress: Callable[[int], None] | None) -> list[dict[str, Any]]:
-    try:
-        from ..runtime import run_tasks
-    except ImportError:
-        run_tasks = None
-    if run_tasks is not None:
-        out: list[dict[str, Any]] = run_tasks(controller_task, tasks, workers=workers,
-                                              progress=progress)
-        return out
-    if workers == 1:
-        res = []
-        for t in tasks:
-            res.append(controller_task(t))
-            if progress is not None:
-                progress(1)
-        return res
-    from concurrent.futures import ProcessPoolExecutor
-
-    with ProcessPoolExecutor(max_workers=workers) as ex:
-        res = []
-        for r in ex.map(controller_task, tasks, chunksize=4):
-            res.append(r)
-            if progress is not None:
-                progress(1)
-        return res
 
 
 def _pct(x: Sequence[float], q: float) -> float | None:
@@ -211,7 +181,7 @@ def compare_controllers(
     runs: int = 200, seed: int = 0, *, noise: float = 0.0,
     controllers: Sequence[str] | None = None, rate: float = 100.0, horizon: float = 40.0,
     mu: float = MU_COLLISION, workers: int = 1, timing: bool = True, sim: str = "zoh",
-    progress: Callable[[int], None] | None = None,
+    progress: Callable[[int], None] | None = None, executor: Mapping[str, Any] | None = None,
 ) -> ControllerComparison:
     """Every controller on the same ``runs`` random layouts (module docstring).
 
@@ -231,7 +201,7 @@ def compare_controllers(
     mu : float
         Collision radius, m.
     workers : int
-        Parallel processes (through :mod:`mapof_hybrid.runtime` when present).
+        Parallel processes (:func:`mapof_hybrid.runtime.run_tasks`).
     timing : bool
         Measure :func:`step_costs` (a timing: not reproducible).
     sim : {"zoh", "continuous"}
@@ -240,6 +210,9 @@ def compare_controllers(
         about 1 s per run).
     progress : callable, optional
         Called with 1 after each task.
+    executor : mapping, optional
+        Further keyword arguments of :func:`~mapof_hybrid.runtime.run_tasks`
+        (``scheduler``, ``dask``, ``out``: a JSONL file that makes the campaign resumable).
 
     Raises
     ------
@@ -261,12 +234,14 @@ def compare_controllers(
         raise ParameterError("sim='continuous' runs without noise and without the "
                              "sampled-data MAPOF variants (mapof-zoh, mapof-nodwell)")
     scs = random_layouts(int(runs), seed)
-    seeds = _noise_seeds(seed, int(runs))
-    tasks = [{"key": f"{i}:{c}", "controller": c, "scenario": _scenario_record(sc),
+    seeds = task_seeds(seed, int(runs))
+    tasks = [{"key": f"seed {seed} noise {noise:g} sim {sim} run {i} {c}", "controller": c,
+              "scenario": _scenario_record(sc),
               "noise": float(noise), "noise_seed": seeds[i], "rate": float(rate),
               "horizon": float(horizon), "mu": float(mu), "sim": sim}
              for i, sc in enumerate(scs) for c in names]
-    res = _run_tasks(tasks, int(workers), progress)
+    kw: dict[str, Any] = {"chunk": 4, **(executor or {})}
+    res = run_tasks(controller_task, tasks, workers=int(workers), progress=progress, **kw)
     per: dict[str, list[RunMetrics]] = {c: [] for c in names}
     for t, r in zip(tasks, res, strict=True):
         r = dict(r)
@@ -352,7 +327,8 @@ class NoiseStudy:
 def noise_study(levels: Sequence[float], runs: int = 50, seed: int = 0, *,
                 controllers: Sequence[str] = NOISY_CONTROLLERS, rate: float = 100.0,
                 horizon: float = 40.0, workers: int = 1,
-                progress: Callable[[int], None] | None = None) -> NoiseStudy:
+                progress: Callable[[int], None] | None = None,
+                executor: Mapping[str, Any] | None = None) -> NoiseStudy:
     """:func:`compare_controllers` at each noise level (same layouts and noise seeds)."""
     lv = tuple(float(x) for x in levels)
     if not lv or any(not (math.isfinite(x) and x >= 0) for x in lv):
@@ -361,7 +337,7 @@ def noise_study(levels: Sequence[float], runs: int = 50, seed: int = 0, *,
     for s in lv:
         cmp_ = compare_controllers(runs, seed, noise=s, controllers=controllers, rate=rate,
                                    horizon=horizon, workers=workers, timing=False,
-                                   progress=progress)
+                                   progress=progress, executor=executor)
         for name, d in cmp_.summary().items():
             d.pop("step_cost_us")
             rows.append({"noise": s, "controller": name, **d})
