@@ -130,8 +130,8 @@ def _plot(cmp_: Any, study: Any, path: str) -> None:
 
     from ..studies.controllers import example_paths
 
-    ncol = 3 if study is not None else 2
-    fig, axes = plt.subplots(1, ncol, figsize=(6 * ncol, 5))
+    ncol = 4 if study is not None else 2
+    fig, axes = plt.subplots(1, ncol, figsize=(5.5 * ncol, 5))
     ax = axes[0]
     names = list(cmp_.controllers)
     data = [[m.clearance for m in cmp_.metrics[n]] for n in names]
@@ -160,15 +160,16 @@ def _plot(cmp_: Any, study: Any, path: str) -> None:
     ax.set_title(f"layout {i}: closest approach of {names[0]}")
     ax.legend(fontsize=8)
     if study is not None:
-        ax = axes[2]
+        worst = max(r["collision_rate"] for r in study.rows)
         for n in study.controllers:
-            x, y = study.curve(n, "collision_rate")
-            x2, y2 = study.curve(n, "switches_per_s")
-            ax.plot(x, y, "o-", label=f"{n} collisions")
-            ax.plot(x2, np.asarray(y2) / 10.0, "s:", label=f"{n} switches/s / 10")
-        ax.set_xlabel("noise std, m")
-        ax.set_title("collision rate and switching against noise")
-        ax.legend(fontsize=7)
+            axes[2].plot(*study.curve(n, "clearance_p5"), "o-", label=n)
+            axes[3].plot(*study.curve(n, "switches_per_s"), "o-", label=n)
+        axes[2].axhline(cmp_.mu, ls=":", c="red", lw=0.8)
+        axes[2].set(xlabel="noise std, m", ylabel="clearance p5, m",
+                    title=f"clearance vs noise (collision rate <= {worst:.3f})")
+        axes[3].set(xlabel="noise std, m", ylabel="switches per second",
+                    title="switching (modes / CBF active set) vs noise")
+        axes[3].legend(fontsize=8)
     fig.tight_layout()
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
