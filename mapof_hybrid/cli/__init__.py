@@ -31,6 +31,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "study_cmds",
     "narrative_cmds",
     "safety_cmds",
+    "baselines_cmds",
 )
 
 Command = tuple[Callable[[Any], None], Callable[[argparse.Namespace], int]]
