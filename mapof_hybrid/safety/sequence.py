@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..model.geometry import Reading, boundaries
+from ..model.partition import Partition
 from ..model.params import Geometry, Scenario
 from ..sim.flow import Arc, EventFunctions, first_crossing
 from ..sim.trajectory import HybridTrajectory
@@ -34,7 +35,7 @@ _MATCH = 2e-7  # a switch within this of a crossing happened at the crossing (s)
 
 
 def boundary_functions(
-    scenario: Scenario, geometry: Geometry, reading: Reading | str
+    scenario: Scenario, geometry: Geometry, reading: Reading | Partition | str
 ) -> tuple[EventFunctions, Array, NDArray[np.bool_]]:
     """The zone boundaries (Eq. 10) as event functions, with their radii and kinds.
 
@@ -52,7 +53,7 @@ def boundary_functions(
 
 
 def boundary_table(
-    scenario: Scenario, geometry: Geometry, reading: Reading | str
+    scenario: Scenario, geometry: Geometry, reading: Reading | Partition | str
 ) -> tuple[EventFunctions, Array, NDArray[np.bool_], NDArray[np.int64], NDArray[np.int64]]:
     """:func:`boundary_functions` plus, per function, the kind (0: ``r_m`` circle,
     1: ``r_d`` circle, 2: wedge line, 3: bisector) and the obstacles it belongs to."""
