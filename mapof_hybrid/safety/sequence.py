@@ -21,8 +21,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..model.geometry import Reading, boundaries
-from ..model.partition import Partition
 from ..model.params import Geometry, Scenario
+from ..model.partition import Partition
 from ..sim.flow import Arc, EventFunctions, first_crossing
 from ..sim.trajectory import HybridTrajectory
 
