@@ -15,6 +15,7 @@ from typing import Any
 from ..errors import MapofError
 from ._common import add_gain_arguments, gains_from_args, read_scenario, write_json
 from ._progress import add_quiet_argument, progress_bar
+from .safety_falsify import _add_falsify, _cmd_falsify
 
 __all__ = ["COMMANDS", "SUBCOMMANDS"]
 
@@ -123,11 +124,13 @@ Pair = tuple[Callable[[Any], None], Callable[[argparse.Namespace], int]]
 SUBCOMMANDS: dict[str, Pair] = {
     "limits": (_add_limits, _cmd_limits),
     "certify": (_add_certify, _cmd_certify),
+    "falsify": (_add_falsify, _cmd_falsify),
 }
 
 
 def _add_safety(sub: Any) -> None:
-    p = sub.add_parser("safety", help="collision avoidance: closed-form limits, certification")
+    p = sub.add_parser("safety", help="collision avoidance: closed-form limits, certification, "
+                       "falsification")
     ss = p.add_subparsers(dest="safety_command", metavar="SUBCOMMAND")
     for add, _ in SUBCOMMANDS.values():
         add(ss)

@@ -9,11 +9,21 @@ from __future__ import annotations
 
 import argparse
 import json
-from pathlib import Path
 from typing import Any
 
 from ..errors import MapofError
-from ._common import add_gain_arguments, gains_from_args, write_json
+from ._common import (
+    add_gain_arguments,
+    figure_file,
+    gains_from_args,
+    input_file,
+    nonnegative_int,
+    output_file,
+    positive_int,
+    save_figure,
+    write_json,
+    write_text,
+)
 from ._progress import add_quiet_argument, progress_bar
 
 __all__ = ["_add_falsify", "_cmd_falsify"]
@@ -30,12 +40,12 @@ def _add_falsify(sub: Any) -> None:
     src = p.add_mutually_exclusive_group()
     src.add_argument("--preset", default=None,
                      help="named search space: scenario2 (default), scenario2-layouts")
-    src.add_argument("--space", metavar="FILE.json",
+    src.add_argument("--space", metavar="FILE.json", type=input_file,
                      help="search space file (schema: docs/safety.md)")
     p.add_argument("--optimizer", choices=["random", "de", "cmaes"], default="random")
-    p.add_argument("--budget", type=int, default=200, metavar="N",
+    p.add_argument("--budget", type=positive_int, default=200, metavar="N",
                    help="number of simulations (200)")
-    p.add_argument("--seed", type=int, default=0, metavar="S")
+    p.add_argument("--seed", type=nonnegative_int, default=0, metavar="S")
     p.add_argument("--radius", type=float, default=0.05, metavar="R",
                    help="collision radius, m (mu = 0.05 m, Section V)")
     p.add_argument("--reading", choices=["literal", "corrected", "minimal"], default="corrected")
@@ -43,12 +53,12 @@ def _add_falsify(sub: Any) -> None:
                    help="dwell rules; 'prompt' is the remedy of docs/safety.md")
     p.add_argument("--horizon", type=float, default=60.0, metavar="SECONDS")
     add_gain_arguments(p)
-    p.add_argument("--workers", type=int, default=1, metavar="N",
+    p.add_argument("--workers", type=positive_int, default=1, metavar="N",
                    help="simulations in parallel (local processes)")
-    p.add_argument("--json", metavar="FILE", help="write the result as JSON")
-    p.add_argument("--save", metavar="FILE.json",
+    p.add_argument("--json", metavar="FILE", type=output_file, help="write the result as JSON")
+    p.add_argument("--save", metavar="FILE.json", type=output_file,
                    help="write the worst scenario as a scenario file (simulate --scenario)")
-    p.add_argument("--plot", metavar="FILE.png",
+    p.add_argument("--plot", metavar="FILE.png", type=figure_file,
                    help="robustness against simulations, worst run, clearance over time")
     add_quiet_argument(p)
 
@@ -86,9 +96,8 @@ def _cmd_falsify(args: argparse.Namespace) -> int:
         print(f"  [{c.evaluation}] start ({c.scenario.start[0]:.4f}, "
               f"{c.scenario.start[1]:.4f}): {m.explanation}")
     if args.save:
-        Path(args.save).parent.mkdir(parents=True, exist_ok=True)
         # json writes floats with repr: the file replays to the identical scenario
-        Path(args.save).write_text(json.dumps(scenario_record(best.scenario), indent=2) + "\n")
+        write_text(args.save, json.dumps(scenario_record(best.scenario), indent=2) + "\n")
         print(f"scenario written to {args.save}")
     if args.json:
         d = res.as_dict()
@@ -120,6 +129,4 @@ def _plot(res: Any, tr: Any, path: str) -> None:
     plot_worst_trajectory(tr, a2, res.radius)
     plot_clearance(tr, a3, res.radius)
     fig.tight_layout()
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, dpi=110)

@@ -6,6 +6,7 @@ import json
 import pytest
 
 from mapof_hybrid import paper
+from mapof_hybrid.cli import main
 from mapof_hybrid.cli._common import read_scenario
 from mapof_hybrid.cli.safety_falsify import _add_falsify, _cmd_falsify
 from mapof_hybrid.errors import MapofError
@@ -17,6 +18,17 @@ def _run(argv):
     p = argparse.ArgumentParser()
     _add_falsify(p.add_subparsers(dest="sub"))
     return _cmd_falsify(p.parse_args(["falsify", *argv]))
+
+
+def test_registered_in_the_safety_group(tmp_path, capsys):
+    ce = tmp_path / "ce.json"
+    assert main(["safety", "falsify", "--budget", "2", "--quiet", "--save", str(ce)]) == 0
+    assert ce.exists()
+    # bad input: a one-line error and exit code 2, never a traceback
+    assert main(["safety", "falsify", "--space", str(tmp_path / "none.json")]) == 2
+    assert main(["safety", "falsify", "--budget", "0"]) == 2
+    err = capsys.readouterr().err
+    assert "does not exist" in err and "Traceback" not in err
 
 
 def test_json_and_save_replay(tmp_path, capsys):
@@ -46,8 +58,9 @@ def test_space_file_and_plot(tmp_path):
 
 
 def test_errors(tmp_path):
+    (tmp_path / "bad.json").write_text("{")
     with pytest.raises(MapofError, match="cannot read"):
-        _run(["--space", str(tmp_path / "none.json"), "--quiet"])
+        _run(["--space", str(tmp_path / "bad.json"), "--quiet"])
     with pytest.raises(MapofError, match="unknown preset"):
         _run(["--preset", "nowhere", "--quiet"])
     sp = tmp_path / "inside.json"
