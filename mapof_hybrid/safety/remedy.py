@@ -6,7 +6,8 @@ supervisor, gains, dwell times); the paper's settings are the baseline. The comp
 each search space under both settings (effect: the best clearance found), re-simulates
 the baseline's counterexamples under the remedy, and measures the time to target on the
 paper's scenarios (Scenario 1 and our eight Scenario 2 starts) and on those layouts
-(cost).
+(cost). :func:`certify_remedy` runs the certifier of :mod:`mapof_hybrid.safety.certify`
+on a start box under both settings.
 
 Registered remedies (:data:`REMEDIES`):
 
@@ -44,6 +45,7 @@ from ..errors import ParameterError
 from ..model import paper
 from ..model.params import GAIN_RANGE, Scenario
 from ..model.supervisor import Rules
+from .certify import SafetyCertificate, certify_start_set
 from .evaluate import SimSettings, evaluate_scenarios, scenario_record
 from .falsify import FalsificationResult, falsify
 from .space import SearchSpace
@@ -52,6 +54,7 @@ __all__ = [
     "REMEDIES",
     "RemedyComparison",
     "RunCost",
+    "certify_remedy",
     "compare_remedy",
     "gain_limited",
     "paper_scenarios",
@@ -211,6 +214,15 @@ def _costs(scenarios: Sequence[Scenario], base: SimSettings, rem: SimSettings,
                  for s, x, y in zip(scenarios, a, b, strict=True))
 
 
+def _remedy(remedy: str | SimSettings) -> tuple[str, SimSettings]:
+    if isinstance(remedy, str):
+        if remedy not in REMEDIES:
+            raise ParameterError(f"unknown remedy {remedy!r}; available: "
+                                 f"{', '.join(sorted(REMEDIES))}")
+        return remedy, REMEDIES[remedy]
+    return "custom", remedy
+
+
 def compare_remedy(
     remedy: str | SimSettings,
     spaces: Sequence[SearchSpace],
@@ -240,13 +252,7 @@ def compare_remedy(
     ParameterError
         Unknown remedy name, no space.
     """
-    if isinstance(remedy, str):
-        if remedy not in REMEDIES:
-            raise ParameterError(f"unknown remedy {remedy!r}; available: "
-                                 f"{', '.join(sorted(REMEDIES))}")
-        name, rem = remedy, REMEDIES[remedy]
-    else:
-        name, rem = "custom", remedy
+    name, rem = _remedy(remedy)
     if not spaces:
         raise ParameterError("compare_remedy needs at least one search space")
     base = SimSettings() if baseline is None else baseline
@@ -257,3 +263,44 @@ def compare_remedy(
     layouts = [c.scenario for res in b for c in res.best]
     return RemedyComparison(name, b, r, _costs(paper_scenarios(), base, rem, workers),
                             _costs(layouts, base, rem, workers), rem)
+
+
+def certify_remedy(
+    remedy: str | SimSettings,
+    scenario: Scenario,
+    start_box: Sequence[float],
+    *,
+    baseline: SimSettings | None = None,
+    radius: float = paper.MU_MIN,
+    max_boxes: int = 60,
+    max_depth: int = 12,
+) -> tuple[SafetyCertificate, SafetyCertificate]:
+    """The certifier on one start box under the baseline and under ``remedy``.
+
+    Parameters
+    ----------
+    remedy : str or SimSettings
+        A name of :data:`REMEDIES` or settings.
+    scenario : Scenario
+        Target and obstacles (its start is ignored).
+    start_box : (xmin, xmax, ymin, ymax)
+        m; for example a small box around a counterexample of the falsifier.
+    baseline : SimSettings, optional
+    radius, max_boxes, max_depth
+        As in :func:`~mapof_hybrid.safety.certify.certify_start_set`.
+
+    Returns
+    -------
+    (SafetyCertificate, SafetyCertificate)
+        Baseline, remedy.
+    """
+    rem = _remedy(remedy)[1]
+    base = SimSettings() if baseline is None else baseline
+
+    def cert(st: SimSettings) -> SafetyCertificate:
+        return certify_start_set(scenario, st.gains, st.geometry, st.dwell, start_box,
+                                 radius=radius, reading=st.reading, rules=st.rules,
+                                 horizon=st.horizon, max_boxes=max_boxes,
+                                 max_depth=max_depth)
+
+    return cert(base), cert(rem)

@@ -68,3 +68,20 @@ def test_gain_limited_equates_the_closed_forms():
     assert mode1_max_speed_from_rest(st.gains, D) == pytest.approx(
         radial_speed_for_min_distance(paper.GAINS, 3.0, 0.05), rel=1e-9)
     assert st.gains.k_d == paper.GAINS.k_d and st.rules is Rules.COROLLARY
+
+
+def test_certify_remedy_on_a_counterexample_box():
+    from mapof_hybrid.safety.remedy import certify_remedy
+    from mapof_hybrid.sim.clearance import trajectory_clearance
+    from mapof_hybrid.sim.exact import simulate
+
+    # a small box around a counterexample of the falsifier (docs/safety.md)
+    box = (-4.79, -4.69, 0.86, 0.96)
+    base, rem = certify_remedy("prompt", paper.SCENARIO_2, box, max_boxes=1)
+    assert base.verdict == "violated"
+    ce = base.counterexample
+    assert box[0] <= ce.start[0] <= box[1] and box[2] <= ce.start[1] <= box[3]
+    tr = simulate(ce, paper.GAINS, paper.GEOMETRY, paper.DWELL)
+    assert trajectory_clearance(tr).distance < 0.05
+    assert rem.verdict in ("proved", "unknown")
+    assert rem.sampled_min > 0.05
