@@ -35,8 +35,13 @@ from ..sim.exact import HybridTrajectory, simulate
 #: Smallest batch per worker sent to a process pool (see :func:`evaluate_scenarios`).
 MIN_POOL_BATCH = 16
 
+#: A batch simulator with the signature of ``mapof_hybrid.sim.batch.simulate_batch``.
+BatchFn = Callable[..., Sequence[Any]]
+
 __all__ = [
+    "BatchFn",
     "Outcome",
+    "batch_backend",
     "SimSettings",
     "evaluate_scenarios",
     "scenario_record",
@@ -128,6 +133,31 @@ def _outcome(tr: HybridTrajectory) -> Outcome:
     return Outcome(d, j, t, tr.termination.value, tr.time_to_target)
 
 
+def batch_backend(settings: SimSettings) -> BatchFn | None:
+    """``simulate_batch`` if :mod:`mapof_hybrid.sim.batch` is installed and can run
+    ``settings``, else None (then the reference loop runs).
+
+    The batch kernel codes the THEOREM and COROLLARY rules only, so the PROMPT rule of
+    the remedy study always runs on the reference simulator.
+    """
+    if settings.rules is Rules.PROMPT:
+        return None
+    try:
+        from ..sim.batch import simulate_batch  # type: ignore[import-not-found,unused-ignore]
+    except ImportError:
+        return None
+    return simulate_batch  # type: ignore[no-any-return,unused-ignore]
+
+
+def _outcome_from_batch(r: Any) -> Outcome:
+    per = tuple(float(c) for c in r.clearance)
+    if not per:
+        return Outcome(math.inf, -1, math.nan, r.termination.value, r.time_to_target)
+    j = min(range(len(per)), key=per.__getitem__)
+    # the batch result carries no argmin time: nan until the reference re-runs it
+    return Outcome(per[j], j, math.nan, r.termination.value, r.time_to_target)
+
+
 def scenario_record(scenario: Scenario) -> dict[str, Any]:
     """The scenario-file JSON of ``scenario`` (read by ``simulate --scenario``).
 
@@ -168,6 +198,7 @@ def evaluate_scenarios(
     *,
     workers: int = 1,
     progress: Callable[[int], None] | None = None,
+    batch: BatchFn | None = None,
 ) -> list[Outcome]:
     """Simulate every scenario and return its :class:`Outcome`, in order.
 
@@ -183,6 +214,9 @@ def evaluate_scenarios(
         a process start and an import; smaller batches run in this process).
     progress : callable, optional
         Called with the number of runs finished.
+    batch : callable, optional
+        A batch simulator (:func:`batch_backend`); with ``workers == 1`` the whole list
+        is handed to it in one call. Its outcomes have ``time = nan``.
 
     Raises
     ------
@@ -191,6 +225,12 @@ def evaluate_scenarios(
     """
     if not isinstance(workers, int | np.integer) or workers < 1:
         raise ParameterError(f"workers must be an integer >= 1, got {workers!r}")
+    if batch is not None and workers == 1 and scenarios:
+        res = batch(list(scenarios), settings.gains, settings.geometry, settings.dwell,
+                    reading=settings.reading, rules=settings.rules, horizon=settings.horizon)
+        if progress is not None:
+            progress(len(scenarios))
+        return [_outcome_from_batch(r) for r in res]
     if workers == 1 or len(scenarios) < MIN_POOL_BATCH * workers:
         out = []
         for sc in scenarios:

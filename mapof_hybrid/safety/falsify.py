@@ -43,7 +43,14 @@ from numpy.typing import NDArray
 from ..errors import ParameterError
 from ..model import paper
 from ..model.params import Scenario
-from .evaluate import Outcome, SimSettings, evaluate_scenarios, scenario_record
+from .evaluate import (
+    BatchFn,
+    Outcome,
+    SimSettings,
+    batch_backend,
+    evaluate_scenarios,
+    scenario_record,
+)
 from .space import SearchSpace
 
 __all__ = ["OPTIMIZERS", "Counterexample", "FalsificationResult", "falsify"]
@@ -188,9 +195,10 @@ class _Counter:
     """The counting wrapper every optimizer calls: decode, reject, simulate, record."""
 
     def __init__(self, space: SearchSpace, settings: SimSettings, budget: int, radius: float,
-                 workers: int, progress: Callable[[int], None] | None, tag: str) -> None:
+                 workers: int, progress: Callable[[int], None] | None, tag: str,
+                 batch: BatchFn | None = None) -> None:
         self.space, self.settings, self.budget, self.radius = space, settings, budget, radius
-        self.workers, self.progress, self.tag = workers, progress, tag
+        self.workers, self.progress, self.tag, self.batch = workers, progress, tag, batch
         self.records: list[Counterexample] = []
         self.inputs: list[tuple[float, ...]] = []
         self.rejected = 0
@@ -221,7 +229,8 @@ class _Counter:
                 if self.rejection_example is None:
                     self.rejection_example = why
         outs = evaluate_scenarios([sc for _, sc in todo], self.settings,
-                                  workers=self.workers, progress=self.progress)
+                                  workers=self.workers, progress=self.progress,
+                                  batch=self.batch)
         for (i, sc), o in zip(todo, outs, strict=True):
             rob = o.robustness(self.radius)
             self.records.append(Counterexample(len(self.records) + 1, sc, o, rob))
@@ -289,6 +298,17 @@ def _run_cmaes(f: _Counter, space: SearchSpace, seed: int) -> None:
         x0 = rng.random(d)
 
 
+def _best(records: list[Counterexample], keep: int) -> list[Counterexample]:
+    ranked = sorted(records, key=lambda c: (c.robustness, c.evaluation))
+    best: list[Counterexample] = []
+    for c in ranked:
+        if all(c.scenario != b.scenario for b in best):
+            best.append(c)
+        if len(best) == keep:
+            break
+    return best
+
+
 def falsify(
     space: SearchSpace,
     *,
@@ -300,6 +320,7 @@ def falsify(
     keep: int = 5,
     workers: int = 1,
     progress: Callable[[int], None] | None = None,
+    backend: str | BatchFn = "auto",
 ) -> FalsificationResult:
     """Search ``space`` for scenarios whose clearance falls below ``radius``.
 
@@ -322,6 +343,14 @@ def falsify(
         Simulations in parallel (:func:`~mapof_hybrid.safety.evaluate.evaluate_scenarios`).
     progress : callable, optional
         Called with the number of simulations finished.
+    backend : {"auto", "reference"} or callable, default "auto"
+        Simulator of the ``random`` optimizer's batches: ``"auto"`` uses
+        ``sim.batch.simulate_batch`` when it is installed and supports the settings
+        (:func:`~mapof_hybrid.safety.evaluate.batch_backend`), ``"reference"`` always
+        :func:`~mapof_hybrid.sim.exact.simulate`; a callable is used as the batch
+        simulator. The ``keep`` best scenarios found by a batch simulator are re-run on
+        the reference simulator, so their clearance is the one ``simulate --scenario``
+        replays.
 
     Returns
     -------
@@ -353,7 +382,17 @@ def falsify(
         raise ParameterError(f"search space {space.name!r} has no free coordinate (every "
                              "box is a point): nothing to search")
     st = SimSettings() if settings is None else settings
-    f = _Counter(space, st, int(budget), r, workers, progress, f"{optimizer} seed {seed}")
+    if callable(backend):
+        bfn: BatchFn | None = backend
+    elif backend == "auto":
+        bfn = batch_backend(st)
+    elif backend == "reference":
+        bfn = None
+    else:
+        raise ParameterError(f"backend must be 'auto', 'reference' or a callable, got "
+                             f"{backend!r}")
+    f = _Counter(space, st, int(budget), r, workers, progress, f"{optimizer} seed {seed}",
+                 batch=bfn if optimizer == "random" else None)
     try:
         if optimizer == "random":
             # one batch per pool when parallel (a pool is started per batch)
@@ -364,13 +403,14 @@ def falsify(
             _run_cmaes(f, space, seed)
     except _BudgetSpent:
         pass
-    ranked = sorted(f.records, key=lambda c: (c.robustness, c.evaluation))
-    best: list[Counterexample] = []
-    for c in ranked:
-        if all(c.scenario != b.scenario for b in best):
-            best.append(c)
-        if len(best) == keep:
-            break
+    best = _best(f.records, keep)
+    if f.batch is not None and best:
+        # the reported counterexamples must replay on the reference simulator exactly
+        outs = evaluate_scenarios([c.scenario for c in best], st)
+        for c, o in zip(best, outs, strict=True):
+            f.records[c.evaluation - 1] = Counterexample(c.evaluation, c.scenario, o,
+                                                         o.robustness(r))
+        best = _best([f.records[c.evaluation - 1] for c in best], keep)
     return FalsificationResult(
         optimizer=optimizer, seed=int(seed), budget=int(budget), radius=r,
         evaluations=len(f.records), rejected=f.rejected,

@@ -130,3 +130,45 @@ def test_inputs_decode_to_the_evaluated_scenarios(random6):
     for c in random6.best:
         sc = S2.decode(random6.inputs[c.evaluation - 1])
         assert sc.start == c.scenario.start
+
+
+class _FakeBatch:
+    """A stand-in for sim.batch.simulate_batch: the reference runs, clearance + 1 mm."""
+
+    def __init__(self):
+        self.calls = 0
+
+    def __call__(self, scenarios, gains, geometry, dwell, **kw):
+        from types import SimpleNamespace
+
+        self.calls += 1
+        out = []
+        for sc in scenarios:
+            tr = simulate(sc, gains, geometry, dwell, **kw)
+            per = trajectory_clearance(tr).per_obstacle
+            out.append(SimpleNamespace(clearance=tuple(c + 1e-3 for c in per),
+                                       termination=tr.termination,
+                                       time_to_target=tr.time_to_target))
+        return out
+
+
+def test_batch_backend_plumbing_and_reference_replay():
+    fake = _FakeBatch()
+    r = falsify(S2, optimizer="random", budget=4, seed=3, backend=fake, keep=2)
+    assert fake.calls == 1  # one batch for the whole budget
+    ref = falsify(S2, optimizer="random", budget=4, seed=3, backend="reference", keep=2)
+    # the kept best are re-run on the reference simulator: identical to a reference run
+    assert [c.clearance for c in r.best] == [c.clearance for c in ref.best]
+    for c in r.best:
+        assert r.history[c.evaluation - 1] == ref.history[c.evaluation - 1]
+    others = [i for i in range(4) if i + 1 not in {c.evaluation for c in r.best}]
+    for i in others:  # the rest keep the batch simulator's values
+        assert r.history[i] == pytest.approx(ref.history[i] + 1e-3, abs=1e-12)
+
+
+def test_batch_backend_selection():
+    from mapof_hybrid.safety.evaluate import batch_backend
+
+    assert batch_backend(SimSettings(rules="prompt")) is None  # the kernel lacks PROMPT
+    with pytest.raises(ParameterError, match="backend"):
+        falsify(S2, budget=2, backend="gpu")
