@@ -40,7 +40,7 @@ def test_verify_rejects_other_gains_and_tampering(cert_file, tmp_path, capsys):
     bad.write_text("{not json")
     assert main(["certify", "--verify", str(bad)]) == 2
     assert main(["certify", "--verify", str(tmp_path / "missing.json")]) == 2
-    assert "cannot read" in capsys.readouterr().err
+    assert "does not exist" in capsys.readouterr().err
 
 
 @pytest.mark.slow
