@@ -48,11 +48,16 @@ from .modes import (
     to_statespace,
 )
 from .params import (
+    GAIN_RANGE,
+    RADIUS_RANGE,
     DwellTimes,
     Gains,
     Geometry,
     Mode,
     Scenario,
+    as_point,
+    as_points,
+    as_real_array,
     check_scenario,
 )
 from .supervisor import (
@@ -67,6 +72,9 @@ from .supervisor import (
 __all__ = [
     "active_obstacle",
     "AffineMode",
+    "as_point",
+    "as_points",
+    "as_real_array",
     "block_matrix",
     "Boundaries",
     "boundaries",
@@ -77,6 +85,7 @@ __all__ = [
     "earliest_switch_time",
     "equilibrium",
     "force",
+    "GAIN_RANGE",
     "Gains",
     "gamma",
     "Geometry",
@@ -90,6 +99,7 @@ __all__ = [
     "paper",
     "perpendicular_points",
     "position_from_state",
+    "RADIUS_RANGE",
     "Reading",
     "required_dwell",
     "rotation",

@@ -9,6 +9,7 @@ types (:mod:`~mapof_hybrid.sim.trajectory`) and the paper's Section V scenarios
 from __future__ import annotations
 
 from .exact import (
+    OPTION_RANGES,
     HybridTrajectory,
     Segment,
     SwitchEvent,
@@ -21,6 +22,7 @@ from .flow import (
     ModeFlow,
     first_crossing,
     flow_from_affine,
+    leaving_time,
     mode_flow,
 )
 from .scenarios import (
@@ -45,11 +47,13 @@ __all__ = [
     "first_crossing",
     "flow_from_affine",
     "HybridTrajectory",
+    "leaving_time",
     "mode_flow",
     "ModeFlow",
     "narrative_comparison",
     "narrative_markdown",
     "NarrativeRow",
+    "OPTION_RANGES",
     "run_scenario1",
     "run_scenario2",
     "scenario1_facts",
