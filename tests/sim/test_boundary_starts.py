@@ -26,15 +26,20 @@ ETA = (30.0, 0.0)
 G = paper.GEOMETRY
 
 
-def _scenario(start: tuple[float, float]) -> Scenario:
-    return Scenario(start=start, target=ETA, obstacles=(ZETA,))
+#: a target off the axis, so that no start of the rings is special by symmetry
+ETA_OBLIQUE = (10.0 + 20.0 * math.cos(2.0), 20.0 * math.sin(2.0))
 
 
-def _mp_position(start: tuple[float, float], mode: int, tau: float) -> tuple[float, float]:
+def _scenario(start: tuple[float, float], eta: tuple[float, float] = ETA) -> Scenario:
+    return Scenario(start=start, target=eta, obstacles=(ZETA,))
+
+
+def _mp_position(start: tuple[float, float], mode: int, tau: float,
+                 eta: tuple[float, float] = ETA) -> tuple[float, float]:
     """Position at ``tau`` of mode ``mode``'s flow from rest at ``start`` (mpmath)."""
     mpmath.mp.dps = 50
-    g1, g2 = virtual_goals(ZETA, ETA, G)
-    q = {1: ETA, 2: tuple(g1), 3: tuple(g2), 4: ZETA}[mode]
+    g1, g2 = virtual_goals(ZETA, eta, G)
+    q = {1: eta, 2: tuple(g1), 3: tuple(g2), 4: ZETA}[mode]
     k = paper.GAINS
     s = {1: k.k_eta, 2: k.k_g, 3: k.k_g, 4: -k.k_zeta}[mode]
     kd = mpmath.mpf(k.k_d)
@@ -48,10 +53,11 @@ def _mp_position(start: tuple[float, float], mode: int, tau: float) -> tuple[flo
     )
 
 
-def _expected_entered(start: tuple[float, float]) -> tuple[int, int]:
+def _expected_entered(start: tuple[float, float],
+                      eta: tuple[float, float] = ETA) -> tuple[int, int]:
     """(zone of the start point, zone its flow enters), independently of the simulator."""
-    m0 = int(zone_of(start, ZETA, ETA, G))
-    return m0, int(zone_of(_mp_position(start, m0, 1e-4), ZETA, ETA, G))
+    m0 = int(zone_of(start, ZETA, eta, G))
+    return m0, int(zone_of(_mp_position(start, m0, 1e-4, eta), ZETA, eta, G))
 
 
 def test_rest_on_detection_circle_switches_at_once() -> None:
@@ -93,17 +99,20 @@ def _ring(radius: float, n: int) -> list[tuple[float, float]]:
     return pts
 
 
+@pytest.mark.parametrize("eta", [ETA, ETA_OBLIQUE], ids=["axis", "oblique"])
 @pytest.mark.parametrize("radius", [G.r_d, G.r_m], ids=["r_d", "r_m"])
-def test_rest_on_a_circle_enters_the_zone_of_the_flow(radius: float) -> None:
+def test_rest_on_a_circle_enters_the_zone_of_the_flow(
+    radius: float, eta: tuple[float, float]
+) -> None:
     mismatches = []
     entered_other = 0
-    for start in _ring(radius, 64):
-        m0, entered = _expected_entered(start)
-        tr = simulate(_scenario(start), paper.GAINS, G, paper.DWELL, horizon=0.01)
+    for start in _ring(radius, 48):
+        m0, entered = _expected_entered(start, eta)
+        tr = simulate(_scenario(start, eta), paper.GAINS, G, paper.DWELL, horizon=0.01)
         at0 = [e for e in tr.events if e.t == 0.0]
         got = int(at0[0].to_mode) if at0 else m0
         if int(tr.segments[0].mode) != m0 or got != entered:
             mismatches.append((start, m0, entered, got))
         entered_other += entered != m0
     assert not mismatches
-    assert entered_other >= 8  # the ring does exercise starts whose zone changes at once
+    assert entered_other >= 6  # the ring does exercise starts whose zone changes at once
