@@ -194,6 +194,26 @@ def _check_option(name: str, value: float) -> float:
     return v
 
 
+#: Positions are resolved to ``eps * L`` (``L`` the largest coordinate of the scene);
+#: that must stay below this fraction of ``tol_pos`` and ``r_m``.
+_RESOLUTION_FRACTION = 1e-3
+
+
+def _check_resolution(scenario: Scenario, geometry: Geometry, tol_pos: float) -> None:
+    """Refuse a scene whose coordinates are too large for its tolerances (docs/limits.md)."""
+    pts = np.vstack([scenario.xi0, scenario.eta, scenario.zetas])
+    L = float(np.max(np.abs(pts))) + geometry.r_d
+    res = float(np.finfo(float).eps) * L
+    need = _RESOLUTION_FRACTION * min(tol_pos, geometry.r_m)
+    if res > need:
+        raise ParameterError(
+            f"coordinates up to {L:.3g} m are resolved only to {res:.3g} m, more than "
+            f"{_RESOLUTION_FRACTION:g} x min(tol_pos, r_m) = {need:.3g} m: zones and the target "
+            f"test would be decided by rounding; use coordinates from a nearby origin "
+            f"(|x| <= {need / float(np.finfo(float).eps) - geometry.r_d:.3g} m) or a larger tol_pos"
+        )
+
+
 # --------------------------------------------------------------------------- flow drivers
 class _ExactDriver:
     """Closed-form flow (:class:`mapof_hybrid.sim.flow.Arc`) between switches."""
@@ -525,10 +545,11 @@ def simulate(
     ------
     ParameterError
         Bad scenario (start inside a security radius, target within ``r_d`` of an
-        obstacle, ...), an option outside its supported range (:data:`OPTION_RANGES`:
-        ``horizon`` in [1e-9, 1e12] s, ``tol_pos``, ``tol_vel`` in [1e-9, 1e9],
-        ``peek`` in [1e-12, 1e-4] s, ``rtol`` in [1e-13, 1e-2]), unknown method,
-        reading or rules.
+        obstacle, ...), coordinates so large that positions are resolved to more
+        than 1e-3 of ``min(tol_pos, r_m)``, an option outside its supported range
+        (:data:`OPTION_RANGES`: ``horizon`` in [1e-9, 1e12] s, ``tol_pos``,
+        ``tol_vel`` in [1e-9, 1e9], ``peek`` in [1e-12, 1e-4] s, ``rtol`` in
+        [1e-13, 1e-2]), unknown method, reading or rules.
 
     Examples
     --------
@@ -550,6 +571,7 @@ def simulate(
         if not isinstance(val, int | np.integer) or val < 2:
             raise ParameterError(f"{name} must be an integer >= 2, got {val!r}")
     check_scenario(scenario, geometry, allow_close_obstacles=allow_close_obstacles)
+    _check_resolution(scenario, geometry, tol_pos)
     # the problem data do not depend on the start: cached across the starts of a sweep
     key = replace(scenario, start=(0.0, 0.0), start_velocity=(0.0, 0.0), name="")
     prob = _problem(key, gains, geometry, rd, tol_pos, tol_vel)

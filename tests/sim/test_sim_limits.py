@@ -66,3 +66,24 @@ def test_smallest_supported_tolerances_still_reach_the_target() -> None:
     # the event function implies both bounds (module docstring of sim.exact)
     assert np.hypot(*(xi[0] - paper.SCENARIO_1.eta)) < lo * (1 + 1e-6)
     assert np.hypot(*v[0]) < lo * (1 + 1e-6)
+
+
+def _shifted(L: float):  # type: ignore[no-untyped-def]
+    from mapof_hybrid.model.params import Scenario
+
+    return Scenario(start=(L - 5.0, 2.0), target=(L + 18.0, -1.0), obstacles=((L + 6.0, 0.0),))
+
+
+def test_far_coordinates_give_the_same_run_or_a_named_error() -> None:
+    ref = simulate(paper.SCENARIO_1, paper.GAINS, paper.GEOMETRY, paper.DWELL)
+    # 1e9 m: positions resolved to 1.2e-7 m, still far below tol_pos = 0.05 m
+    far = simulate(_shifted(1e9), paper.GAINS, paper.GEOMETRY, paper.DWELL)
+    assert [int(e.to_mode) for e in far.events] == [int(e.to_mode) for e in ref.events]
+    assert [e.t for e in far.events] == pytest.approx([e.t for e in ref.events], abs=1e-5)
+    assert far.termination is Termination.TARGET_REACHED
+    # 1e15 m: resolved to 0.125 m > tol_pos; this used to run to the horizon with other zones
+    with pytest.raises(ParameterError, match="resolved only to"):
+        simulate(_shifted(1e15), paper.GAINS, paper.GEOMETRY, paper.DWELL)
+    # small tolerances need a small scene: 1e-9 m is fine at the paper's scale (above)
+    with pytest.raises(ParameterError, match="larger tol_pos"):
+        simulate(_shifted(1e6), paper.GAINS, paper.GEOMETRY, paper.DWELL, tol_pos=1e-9)
