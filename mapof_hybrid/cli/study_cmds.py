@@ -50,7 +50,13 @@ def _add_sweep(sub: Any) -> None:
                    help="certify: segments of P(tau) (4: coarse so a sweep is affordable; "
                    "the certified T_D2 is then conservative)")
     p.add_argument("--samples", type=int, default=16,
-                   help="falsify: random starts per gain point (16)")
+                   help="falsify: simulations per gain point (16)")
+    p.add_argument("--falsifier", choices=["sampled", "de", "cmaes", "random"],
+                   default="sampled",
+                   help="falsify: 'sampled' = random starts around the target outside the "
+                   "detection disks, the same at every point (default); de/cmaes/random = "
+                   "the optimizers of 'safety falsify' over starts within 2 m of the "
+                   "scenario's start")
     p.add_argument("--runs", type=int, default=8,
                    help="validate: random scenarios per gain point (8)")
     p.add_argument("--seed", type=int, default=0, help="seed of the random starts and runs")
@@ -74,6 +80,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     with progress_bar(args, n, "sweep", unit="point") as advance:
         r = run_sweep(axes, what=what, segments=args.segments, samples=args.samples,
                       runs=args.runs, seed=args.seed, horizon=args.horizon,
+                      falsifier=args.falsifier,
                       progress=advance, **executor_kwargs(args))
     names = list(axes)
     head = "".join(f"{x:>9s}" for x in names)
@@ -94,7 +101,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         print("".join(f"{rec['gains'][x]:9.4g}" for x in names)
               + "".join(f"{f[i]:11.4g}" for f in fields))
     print("T_D2 in s (inf: none certified up to 60 s), clearances in m (worst clr: the worst "
-          "found over random starts, an upper bound on the true worst), t target in s "
+          "found by the falsifier, an upper bound on the true worst), t target in s "
           "(nan: not reached)")
     if args.study_out:
         print(f"results in {args.study_out} (rerun the same command to resume)")

@@ -58,8 +58,8 @@ def sweep_panels(sweep: Any) -> list[tuple[str, Any, Any]]:
                        hi, txt))
     if "falsify" in sweep.what:
         Z = grid("falsify.worst_clearance")
-        n = sweep.points[0]["falsify"]["samples"]
-        panels.append((f"worst clearance found (m), {n} random starts", Z,
+        f = sweep.points[0]["falsify"]
+        panels.append((f"worst clearance found (m), {f['method']}, {f['samples']} runs", Z,
                        np.vectorize(_fmt)(Z)))
     else:
         Z = grid("nominal.min_clearance")

@@ -17,8 +17,8 @@ a JSON record with
   starts (common to every gain point, so cells differ by their gains, not their draw)
   of the minimum distance to the obstacles. It is an upper bound on the true worst
   clearance over all starts, not a proof of safety. ``method`` names the search
-  (:data:`FALSIFIERS`: ``"sampled"``; a falsifier that searches, such as the one of
-  :mod:`mapof_hybrid.safety`, is added there under its own name);
+  (:data:`FALSIFIERS`: ``"sampled"``, or the optimizers ``"de"``, ``"cmaes"``,
+  ``"random"`` of :func:`mapof_hybrid.safety.falsify.falsify` over a box of starts);
 * ``"validate"``: the checks of :mod:`mapof_hybrid.validate.campaigns` on a seeded
   random campaign at these gains (no LMI certificates, for speed).
 
@@ -37,7 +37,7 @@ from ..errors import CertificateError, ParameterError, SimulationError
 from ..model.params import DwellTimes, Gains, Geometry, Scenario, check_scenario
 
 __all__ = ["FALSIFIERS", "WHAT", "clearance_of", "scenario_from_dict", "scenario_to_dict",
-           "sweep_point", "worst_clearance_sampled"]
+           "sweep_point", "worst_clearance_sampled", "worst_clearance_searched"]
 
 #: Evaluations a sweep can ask for at each gain point.
 WHAT = ("certify", "falsify", "validate")
@@ -127,10 +127,56 @@ def worst_clearance_sampled(gains: Gains, geometry: Geometry, dwell: DwellTimes,
             "failed": failed, "clearance": how, "method": "sampled"}
 
 
+def worst_clearance_searched(gains: Gains, geometry: Geometry, dwell: DwellTimes,
+                             scenario: Scenario, *, samples: int, seed: int, horizon: float,
+                             optimizer: str = "de", half_width: float = 2.0) -> dict[str, Any]:
+    """Minimum clearance found by :func:`mapof_hybrid.safety.falsify.falsify` (``optimizer``)
+    over starts in the box ``scenario.start +- half_width`` m (target and obstacles fixed),
+    ``samples`` simulations.
+
+    Returns
+    -------
+    dict
+        As :func:`worst_clearance_sampled`, plus ``rejected`` (infeasible samples).
+    """
+    from ..safety.evaluate import SimSettings
+    from ..safety.falsify import falsify
+    from ..safety.space import Box, SearchSpace
+
+    x, y = scenario.start
+    space = SearchSpace(start=Box((x - half_width, x + half_width),
+                                  (y - half_width, y + half_width)),
+                        target=Box.point(scenario.target),
+                        obstacles=tuple(Box.point(z) for z in scenario.obstacles),
+                        name=f"start +- {half_width:g} m")
+    st = SimSettings(gains=gains, geometry=geometry, dwell=dwell, horizon=horizon)
+    r = falsify(space, optimizer=optimizer, budget=samples, seed=seed, settings=st, keep=1)
+    best = r.best[0] if r.best else None
+    return {"worst_clearance": math.inf if best is None else best.clearance,
+            "worst_start": None if best is None else list(best.scenario.start),
+            "samples": r.evaluations, "rejected": r.rejected, "failed": 0,
+            "clearance": "exact (sim.clearance)", "method": optimizer}
+
+
+def _searched(optimizer: str) -> Callable[..., dict[str, Any]]:
+    def run(*args: Any, **kw: Any) -> dict[str, Any]:
+        return worst_clearance_searched(*args, optimizer=optimizer, **kw)
+
+    return run
+
+
 #: Falsifiers by name: ``f(gains, geometry, dwell, scenario, *, samples, seed, horizon)``
-#: returning at least ``worst_clearance`` (m) and ``worst_start``. The extension point for
-#: a search-based falsifier.
-FALSIFIERS: dict[str, Callable[..., dict[str, Any]]] = {"sampled": worst_clearance_sampled}
+#: returning at least ``worst_clearance`` (m) and ``worst_start``. ``"sampled"``: random
+#: starts around the target outside the detection disks; ``"de"`` / ``"cmaes"`` /
+#: ``"random"``: the optimizers of :mod:`mapof_hybrid.safety.falsify` over a box of starts
+#: around the scenario's start. Every one reports the worst clearance *found* (an upper
+#: bound on the true worst).
+FALSIFIERS: dict[str, Callable[..., dict[str, Any]]] = {
+    "sampled": worst_clearance_sampled,
+    "de": _searched("de"),
+    "cmaes": _searched("cmaes"),
+    "random": _searched("random"),
+}
 
 
 def _certify(gains: Gains, dwell: DwellTimes, T_t: float, segments: int, tol: float,

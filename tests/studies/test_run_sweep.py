@@ -42,6 +42,23 @@ def test_sweep_records_follow_the_grid_and_match_single_runs():
     assert np.isnan(r.field("certify.T_D2")).all()  # not asked for
 
 
+def test_sweep_with_the_safety_falsifier_finds_no_more_than_it_simulated():
+    from mapof_hybrid.sim.clearance import trajectory_clearance
+    from mapof_hybrid.sim.exact import simulate
+
+    r = run_sweep({"k_eta": [3.77]}, what=("falsify",), samples=6, falsifier="de")
+    f = r.points[0]["falsify"]
+    assert f["method"] == "de" and 1 <= f["samples"] <= 6  # DE stops within its budget
+    # the worst start replays to the reported clearance, within 2 m of Scenario 1's start
+    sc = paper.SCENARIO_1.with_start(f["worst_start"])
+    assert max(abs(a - b) for a, b in zip(f["worst_start"], paper.SCENARIO_1.start,
+                                          strict=True)) <= 2.0
+    tr = simulate(sc, paper.GAINS, paper.GEOMETRY, paper.DWELL, horizon=60.0)
+    assert trajectory_clearance(tr).distance == pytest.approx(f["worst_clearance"], abs=1e-9)
+    with pytest.raises(ParameterError, match="unknown falsifier"):
+        run_sweep({"k_eta": [3.77]}, what=("falsify",), falsifier="guess")
+
+
 def test_sweep_validate_counts_the_campaign_at_each_point():
     r = run_sweep({"k_d": [4.37]}, what=("validate",), runs=2, horizon=20.0)
     v = r.points[0]["validate"]
