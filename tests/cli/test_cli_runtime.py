@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 import pytest
 
@@ -22,7 +23,7 @@ def _parser() -> argparse.ArgumentParser:
 def test_executor_kwargs_from_the_options():
     a = _parser().parse_args(["--workers", "3", "--dask", "--out", "s.jsonl"])
     assert executor_kwargs(a) == {"workers": 3, "scheduler": None, "dask": True,
-                                  "out": "s.jsonl"}
+                                  "out": Path("s.jsonl")}
     a = _parser().parse_args(["--scheduler", "tcp://h:8786"])
     assert executor_kwargs(a)["scheduler"] == "tcp://h:8786"
     with pytest.raises(MapofError, match="not both"):
