@@ -183,6 +183,12 @@ def _target_root(p: Array, v: Array, u: Array, dt: float, tp: float, tv: float) 
     return min(ts) if ts else dt
 
 
+#: Supported control rates, Hz; most samples per run; largest noise standard deviation, m.
+RATE_RANGE: tuple[float, float] = (1.0, 1e4)
+MAX_SAMPLES = 1e7
+NOISE_MAX = 1e3
+
+
 def simulate_zoh(
     scenario: Scenario, controller: Any, *, rate: float = 100.0, horizon: float = 40.0,
     noise: float = 0.0, noise_obstacles: float | None = None,
@@ -216,12 +222,22 @@ def simulate_zoh(
     ------
     ParameterError
         Non-positive rate, horizon or tolerances, negative noise, noise without
-        ``rng``.
+        ``rng``; a rate outside :data:`RATE_RANGE`, more than :data:`MAX_SAMPLES`
+        samples, noise above :data:`NOISE_MAX`.
     """
     rate, horizon = _positive("rate", rate), _positive("horizon", horizon)
     tol_pos, tol_vel = _positive("tol_pos", tol_pos), _positive("tol_vel", tol_vel)
     s_x = _nonnegative("noise", noise)
     s_z = s_x if noise_obstacles is None else _nonnegative("noise_obstacles", noise_obstacles)
+    if not RATE_RANGE[0] <= rate <= RATE_RANGE[1]:
+        raise ParameterError(f"rate must lie in [{RATE_RANGE[0]:g}, {RATE_RANGE[1]:g}] Hz "
+                             f"(an on-board control rate), got {rate!r}")
+    if horizon * rate > MAX_SAMPLES:
+        raise ParameterError(f"horizon * rate must be at most {MAX_SAMPLES:g} samples, got "
+                             f"{horizon!r} s * {rate!r} Hz")
+    if max(s_x, s_z) > NOISE_MAX:
+        raise ParameterError(f"noise must be at most {NOISE_MAX:g} m (standard deviation of "
+                             f"a position measurement), got {max(s_x, s_z)!r}")
     if (s_x > 0 or s_z > 0) and rng is None:
         raise ParameterError("noise > 0 needs an rng (numpy.random.Generator)")
     stall = stall or StallTest()

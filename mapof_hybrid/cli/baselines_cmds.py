@@ -4,11 +4,17 @@ from __future__ import annotations
 
 import argparse
 import time
-from pathlib import Path
 from typing import Any
 
 from ..errors import MapofError
-from ._common import write_json
+from ._common import (
+    figure_file,
+    nonnegative_int,
+    output_file,
+    positive_int,
+    save_figure,
+    write_json,
+)
 from ._progress import add_quiet_argument, progress_bar
 from ._runtime import add_executor_arguments, executor_kwargs
 
@@ -26,8 +32,9 @@ def _add_compare(sub: Any) -> None:
         help="MAPOF vs classical APF and CBF safety filters on the same random layouts: "
              "collisions, clearance, time, deadlock, chattering, step cost",
     )
-    p.add_argument("--runs", type=int, default=200, help="random layouts (200)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the layouts and noise (0)")
+    p.add_argument("--runs", type=positive_int, default=200, help="random layouts (200)")
+    p.add_argument("--seed", type=nonnegative_int, default=0,
+                   help="seed of the layouts and noise (0)")
     p.add_argument("--noise", type=float, default=0.0, metavar="SIGMA",
                    help="std of the position / obstacle measurement noise, m (0)")
     p.add_argument("--controllers", default=None,
@@ -41,13 +48,13 @@ def _add_compare(sub: Any) -> None:
                         "(continuous: noise-free, ~1 s per run); mapof is always exact")
     p.add_argument("--noise-levels", default=None, metavar="S1,S2,...",
                    help="also run the noise study at these levels (sampled controllers)")
-    p.add_argument("--noise-runs", type=int, default=None,
+    p.add_argument("--noise-runs", type=positive_int, default=None,
                    help="layouts per noise level (default min(runs, 50))")
     p.add_argument("--no-timing", action="store_true",
                    help="leave step_cost_us out (null): the JSON is then byte-identical "
                         "for the same seed")
-    p.add_argument("--json", metavar="FILE", help="write the summary as JSON")
-    p.add_argument("--plot", metavar="FILE.png",
+    p.add_argument("--json", metavar="FILE", type=output_file, help="write the summary as JSON")
+    p.add_argument("--plot", metavar="FILE.png", type=figure_file,
                    help="clearance distributions, example trajectories, noise curves")
     add_executor_arguments(p)
     add_quiet_argument(p)
@@ -171,8 +178,7 @@ def _plot(cmp_: Any, study: Any, path: str) -> None:
                     title="switching (modes / CBF active set) vs noise")
         axes[3].legend(fontsize=8)
     fig.tight_layout()
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
 
 

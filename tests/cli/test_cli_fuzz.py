@@ -64,10 +64,22 @@ class _Timer:
                 pass
 
 
-def _subparsers() -> dict[str, argparse.ArgumentParser]:
-    parser = build_parser()
-    act = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-    return dict(act.choices)
+def _subparsers(
+    parser: argparse.ArgumentParser | None = None,
+) -> dict[str, argparse.ArgumentParser]:
+    parser = build_parser() if parser is None else parser
+    act = next((a for a in parser._actions if isinstance(a, argparse._SubParsersAction)), None)
+    return {} if act is None else dict(act.choices)
+
+
+def _leaf_parsers() -> Iterator[tuple[str, list[str], argparse.ArgumentParser]]:
+    """(command, argv prefix, parser) for every leaf: ``safety certify`` is its own leaf."""
+    for name, p in _subparsers().items():
+        inner = _subparsers(p)
+        if not inner:
+            yield name, [name], p
+        for sub, q in inner.items():
+            yield name, [name, sub], q
 
 
 def _is_path(a: argparse.Action) -> str | None:
@@ -126,7 +138,7 @@ def _cases(tmp: Path) -> Iterator[tuple[str, list[str]]]:
         "dir": ["/proc/nope/x", str(existing_file), str(tmp / "missing" / "d")],
         "read": ["/proc/nope/x", str(tmp), str(malformed), str(wrong_shape), str(binary)],
     }
-    for name, p in _subparsers().items():
+    for name, prefix, p in _leaf_parsers():
         for a in p._actions:
             if not a.option_strings or isinstance(a, argparse._HelpAction):
                 continue
@@ -138,10 +150,10 @@ def _cases(tmp: Path) -> Iterator[tuple[str, list[str]]]:
             kind = _is_path(a)
             if kind is not None:
                 for v in bad_paths[kind]:
-                    yield name, [name, *base, flag, v]
+                    yield name, [*prefix, *base, flag, v]
             elif a.type in (float, int, _common.positive_int, _common.nonnegative_int):
                 for v in BAD_NUMBERS:
-                    yield name, [name, *base, flag, v]
+                    yield name, [*prefix, *base, flag, v]
 
 
 def _run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int | None, str]:
