@@ -71,6 +71,11 @@ def _clarabel_solve(P: Any, q: Array, A: Any, b: Array, cones: list[Any]) -> tup
 
     settings = clarabel.DefaultSettings()
     settings.verbose = False
+    # Ruiz equilibration off: on the 16-segment T_D2 program of the paper's gains it
+    # takes 56 interior-point iterations with it and 31 without (and stops at a lower
+    # margin t, 0.024 vs 0.028); same brackets on the documented test cases, T_D2
+    # 4.20456 s vs the reference route's 4.20472 s (tol 1e-3)
+    settings.equilibrate_enable = False
     sol = clarabel.DefaultSolver(P, q, A, b, cones, settings).solve()
     return str(sol.status), np.asarray(sol.x, dtype=float)
 
