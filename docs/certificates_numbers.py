@@ -1,4 +1,4 @@
-"""Recompute every number in docs/certificates.md (17 s of CPU on 2 cores).
+"""Recompute every number in docs/certificates.md (11 s of CPU on 2 cores).
 
 Run: ``python docs/certificates_numbers.py``
 """

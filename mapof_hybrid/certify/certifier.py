@@ -108,6 +108,7 @@ class _Certifier:
             raise ParameterError(f"route must be one of {ROUTES}, got {route!r}")
         self.As, self.method, self.segments, self.gamma = As, method, int(segments), g
         self.route, self.progress, self.steps = route, progress, 0
+        self.single = False  # one solve, not a search (see conic._clarabel_solve)
         self.cache: dict[tuple[Any, ...], Any] = {}
         self.last_failure: CertificateError | None = None
 
@@ -115,7 +116,8 @@ class _Certifier:
         if self.route == "fast":
             from .conic import solve_conic
 
-            return solve_conic(aut, self.As, self.method, self.segments, self.gamma)
+            return solve_conic(aut, self.As, self.method, self.segments, self.gamma,
+                               equilibrate=self.single)
         from .cvx_model import _Program, _structure
 
         key = _structure(aut, self.method, self.segments)

@@ -65,17 +65,23 @@ def _cone_map(n: int) -> Array:
     return np.array(rows)
 
 
-def _clarabel_solve(P: Any, q: Array, A: Any, b: Array, cones: list[Any]) -> tuple[str, Array]:
-    """One Clarabel solve: (status name, primal x). A seam for tests that inject faults."""
+def _clarabel_solve(P: Any, q: Array, A: Any, b: Array, cones: list[Any],
+                    equilibrate: bool = False) -> tuple[str, Array]:
+    """One Clarabel solve: (status name, primal x). A seam for tests that inject faults.
+
+    Ruiz equilibration is off in searches (``equilibrate=False``): on the 16-segment
+    T_D2 program of the paper's gains Clarabel takes 56 interior-point iterations with
+    it and 31 without; same brackets on the documented test cases (T_D2 4.20456 s
+    against the reference route's 4.20472 s, tol 1e-3). A single solve
+    (:func:`~mapof_hybrid.certify.lmi.certify`) keeps it on: its ``P`` is used
+    downstream (:func:`~mapof_hybrid.certify.affine.ultimate_bound`), and the
+    better-scaled answer gives bounds 1.4x and 2.6x smaller on Scenario 1.
+    """
     import clarabel
 
     settings = clarabel.DefaultSettings()
     settings.verbose = False
-    # Ruiz equilibration off: on the 16-segment T_D2 program of the paper's gains it
-    # takes 56 interior-point iterations with it and 31 without (and stops at a lower
-    # margin t, 0.024 vs 0.028); same brackets on the documented test cases, T_D2
-    # 4.20456 s vs the reference route's 4.20472 s (tol 1e-3)
-    settings.equilibrate_enable = False
+    settings.equilibrate_enable = bool(equilibrate)
     sol = clarabel.DefaultSolver(P, q, A, b, cones, settings).solve()
     return str(sol.status), np.asarray(sol.x, dtype=float)
 
@@ -85,7 +91,8 @@ STATUS = {"Solved": "optimal", "AlmostSolved": "optimal_inaccurate"}
 
 
 def solve_conic(
-    aut: ClockAutomaton, As: Mapping[int, Array], method: str, segments: int, gamma: float
+    aut: ClockAutomaton, As: Mapping[int, Array], method: str, segments: int, gamma: float,
+    *, equilibrate: bool = False,
 ) -> tuple[str, float, dict[str, list[Array]]]:
     """Solve the LMIs of ``aut`` (see the module docstring).
 
@@ -201,7 +208,8 @@ def solve_conic(
     q = np.zeros(nvar)
     q[0] = -1.0
     try:
-        status, x = _clarabel_solve(sp.csc_matrix((nvar, nvar)), q, Amat, b, cones)
+        status, x = _clarabel_solve(sp.csc_matrix((nvar, nvar)), q, Amat, b, cones,
+                                    equilibrate)
     except Exception as exc:  # noqa: BLE001 - any solver fault is reported, never raw
         raise CertificateError(
             f"solver failure: Clarabel raised {type(exc).__name__}: {exc}",

@@ -123,6 +123,7 @@ def certify(
     if not isinstance(automaton, ClockAutomaton):
         raise ParameterError(f"automaton must be a ClockAutomaton, got {automaton!r}")
     cert = _Certifier(_matrices(As, "As"), method, segments, gamma, route)
+    cert.single = True
     missing = {loc.mode for loc in automaton.locations} - set(cert.As)
     if missing:
         raise ParameterError(f"As lacks the modes {sorted(missing)} the automaton names")

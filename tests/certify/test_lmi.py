@@ -191,12 +191,12 @@ def _fake_clarabel(kind):
 
     real = conic._clarabel_solve
 
-    def fake(P, q, A, b, cones):
+    def fake(P, q, A, b, cones, equilibrate=False):
         if kind == "raise":
             raise RuntimeError("injected crash")
         if kind == "fail":
             return "NumericalError", np.zeros(len(q))
-        status, x = real(P, q, A, b, cones)
+        status, x = real(P, q, A, b, cones, equilibrate)
         if kind == "nan":
             x = x.copy()
             x[1] = np.nan
