@@ -33,7 +33,7 @@ import numpy as np
 from ..bounds.dwell import critical_speed, mode4_passage, radial_speed_for_min_distance
 from ..model import paper
 from ..model.geometry import Zone
-from ..model.params import Mode, Scenario
+from ..model.params import Gains, Mode, Scenario
 from ..sim.exact import HybridTrajectory
 from .evaluate import SimSettings, trajectory_min_clearance
 
@@ -128,6 +128,19 @@ class Mechanism:
         return out
 
 
+def _critical_radial_speed(g: Gains, r_m: float, radius: float, v_sm: float) -> float | None:
+    """Radial entry speed whose mode-4 passage comes ``radius`` close (None unless
+    ``0 < radius < r_m``)."""
+    if not 0 < radius < r_m:
+        return None
+    try:
+        return radial_speed_for_min_distance(g, r_m, radius)
+    except ValueError:
+        # no sign change on (1e-9 v_sm, v_sm (1 - 1e-12)): the radius is below what the
+        # passage resolves there, so the speed lies within 1e-12 v_sm of v_sm
+        return v_sm
+
+
 def _approach_window(tr: HybridTrajectory, j: int, t_star: float) -> float:
     """Start of the approach to obstacle j: after the last zone change before ``t_star``
     whose active obstacle is another one (or 0)."""
@@ -183,7 +196,7 @@ def explain_trajectory(tr: HybridTrajectory, radius: float = paper.MU_MIN) -> Me
         sw4 = [e.t for e in tr.events if e.to_mode is Mode.REPULSION and e.obstacle == j
                and e.t >= t_in - _EPS_T]
         delay = (sw4[0] - t_in) if sw4 else None
-    v_c = (radial_speed_for_min_distance(g, r_m, radius) if 0 < radius < r_m else None)
+    v_c = _critical_radial_speed(g, r_m, radius, v_sm)
     # the avoidance request and the hold that delayed it
     reqs = [(t, z) for t, z, a in tr.zone_changes if a == j and z is not Zone.ATTRACTION
             and t_a <= t <= t_star]

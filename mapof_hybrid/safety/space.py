@@ -285,7 +285,7 @@ def load_space(path: str | Path) -> SearchSpace:
     """
     try:
         raw = json.loads(Path(path).read_text())
-    except (OSError, json.JSONDecodeError) as exc:
+    except (OSError, ValueError) as exc:  # JSONDecodeError, UnicodeDecodeError
         raise ParameterError(f"cannot read search space {str(path)!r}: {exc}") from None
     return space_from_dict(raw)
 

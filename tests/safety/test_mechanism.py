@@ -66,3 +66,12 @@ def test_attraction_released_by_t_d2_at_rest(corollary):
     xi, v = (a[0] for a in tr.state(m.attraction_start))
     assert m.attraction_speed == pytest.approx(float((v @ v) ** 0.5), abs=1e-12)
     assert m.attraction_distance > 30.0
+
+
+def test_tiny_radius_critical_speed_is_the_stable_manifold_speed(corollary):
+    from mapof_hybrid.bounds.dwell import critical_speed
+
+    tr, _ = corollary
+    m = explain_trajectory(tr, radius=5e-324)
+    assert m.critical_radial_speed == pytest.approx(critical_speed(paper.GAINS, 3.0),
+                                                    rel=1e-9)

@@ -99,5 +99,8 @@ def test_bad_files(tmp_path):
     (tmp_path / "bad.json").write_text("{")
     with pytest.raises(ParameterError, match="cannot read"):
         load_space(tmp_path / "bad.json")
+    (tmp_path / "binary.json").write_bytes(b"\xff\xfe\x00garbage")
+    with pytest.raises(ParameterError, match="cannot read"):
+        load_space(tmp_path / "binary.json")
     with pytest.raises(ParameterError, match="unknown preset"):
         preset_space("scenario3")
