@@ -15,7 +15,6 @@ from typing import TypeVar
 
 from mapof_hybrid.studies.narrative import narrative_grid, narrative_study, simulate_case
 
-
 T = TypeVar("T")
 
 
