@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 from typing import Any
 
-from ._common import write_json
+from ._common import figure_file, output_file, write_json
 from ._progress import add_quiet_argument, progress_bar, step_printer
 
 
@@ -16,8 +15,9 @@ def _add_narrative_study(sub: Any) -> None:
         help="which readings of the partition (goal distance/reference, cone points, "
         "conventions) reproduce Scenario 1's 0.33 / 1.71 / 1.93 s (Section V-A)",
     )
-    p.add_argument("--json", metavar="FILE", help="write every case and the matching ones")
-    p.add_argument("--plot", metavar="FILE.png",
+    p.add_argument("--json", metavar="FILE", type=output_file,
+                   help="write every case and the matching ones")
+    p.add_argument("--plot", metavar="FILE.png", type=figure_file,
                    help="t_zone1 against goal distance per cone; matching trajectories")
     p.add_argument("--claims", action="store_true",
                    help="also rerun the partition-dependent claims of check-paper under each "
@@ -89,7 +89,6 @@ def _cmd_narrative_study(args: argparse.Namespace) -> int:
         from ..report.narrative_plots import plot_narrative_study
 
         fig = plot_narrative_study(study)
-        Path(args.plot).parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(args.plot, dpi=110)
         plt.close(fig)
         print(f"figure written to {args.plot}")
