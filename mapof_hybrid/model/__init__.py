@@ -50,11 +50,16 @@ from .modes import (
     to_statespace,
 )
 from .params import (
+    GAIN_RANGE,
+    RADIUS_RANGE,
     DwellTimes,
     Gains,
     Geometry,
     Mode,
     Scenario,
+    as_point,
+    as_points,
+    as_real_array,
     check_scenario,
 )
 from .partition import (
@@ -73,6 +78,9 @@ __all__ = [
     "active_obstacle",
     "as_reading",
     "AffineMode",
+    "as_point",
+    "as_points",
+    "as_real_array",
     "block_matrix",
     "Boundaries",
     "boundaries",
@@ -83,6 +91,7 @@ __all__ = [
     "earliest_switch_time",
     "equilibrium",
     "force",
+    "GAIN_RANGE",
     "Gains",
     "gamma",
     "Geometry",
@@ -97,6 +106,7 @@ __all__ = [
     "Partition",
     "perpendicular_points",
     "position_from_state",
+    "RADIUS_RANGE",
     "Reading",
     "required_dwell",
     "rotation",

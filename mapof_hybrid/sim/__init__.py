@@ -17,6 +17,7 @@ from .clearance import (
     trajectory_clearance,
 )
 from .exact import (
+    OPTION_RANGES,
     HybridTrajectory,
     Segment,
     SwitchEvent,
@@ -29,6 +30,7 @@ from .flow import (
     ModeFlow,
     first_crossing,
     flow_from_affine,
+    leaving_time,
     mode_flow,
 )
 from .scenarios import (
@@ -56,11 +58,13 @@ __all__ = [
     "first_crossing",
     "flow_from_affine",
     "HybridTrajectory",
+    "leaving_time",
     "mode_flow",
     "ModeFlow",
     "narrative_comparison",
     "narrative_markdown",
     "NarrativeRow",
+    "OPTION_RANGES",
     "run_scenario1",
     "run_scenario2",
     "scenario1_facts",
