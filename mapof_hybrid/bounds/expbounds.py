@@ -20,7 +20,7 @@ with ``phi_1 = sinh(w t)/w`` (``delta = w^2 > 0``), ``t`` (``delta = 0``) or
 The supremum of ``f(t) = (tau - c) t + asinh(beta |phi_1(t)|)`` has one interior
 critical point at most (squared first-order condition is linear in ``phi_1^2``),
 so it is found in closed form; ``proofs/p04_expm_closed_form.py`` derives this
-and ``tests/test_expbounds.py`` checks it against mpmath at 50 digits.
+and ``tests/bounds/test_expbounds.py`` checks it against mpmath at 50 digits.
 
 References
 ----------
@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -334,6 +335,16 @@ def transient_bound(A: ArrayLike, c: float) -> TransientBound:
             return TransientBound(math.inf, c_, "exact", None, "1x1: c below the eigenvalue")
         return TransientBound(0.0, c_, "exact", 0.0, "1x1: e^{(lam - c) t} <= 1")
     if A_.shape == (2, 2):
+        # a(A, c) = a(A / s, c / s) and t*(A, c) = t*(A / s, c / s) / s: far from 1 the
+        # closed form works on the matrix scaled by a power of two (exact), since its
+        # squares and products of four entries over- or underflow (entries near 1e86)
+        big = max(float(np.max(np.abs(A_))), abs(c_))
+        if big > 2.0**60 or 0.0 < big < 2.0**-20:
+            s = 2.0 ** math.frexp(big)[1]
+            tb = _exact_2x2(A_ / s, c_ / s)
+            t_star = None if tb.t_star is None else tb.t_star / s
+            return TransientBound(tb.a, c_, tb.method, t_star,
+                                  tb.note + f" (computed on A / {s:.3g})")
         return _exact_2x2(A_, c_)
     return _numeric(A_, c_)
 
@@ -405,14 +416,17 @@ def lyapunov_bound(A: ArrayLike, c: float) -> TransientBound:
         Solver failure, infeasibility (e.g. ``c`` below the spectral abscissa),
         or a returned P that fails re-verification.
     """
-    import cvxpy as cp
-
     A_ = _as_square(A)
     c_ = _rate(c)
     kf = kronecker_factor(A_)
     if kf is not None:
         A_ = kf[0]
     n = A_.shape[0]
+    if n == 2:  # the paper's blocks: Clarabel directly, without importing cvxpy (~1 s)
+        status, Pv = _lyapunov_sdp_2x2(A_, c_)
+        return _checked_lyapunov(A_, c_, Pv, status)
+    import cvxpy as cp
+
     P = cp.Variable((n, n), symmetric=True)
     g = cp.Variable()
     lmi = A_.T @ P + P @ A_ - 2.0 * c_ * P
@@ -433,7 +447,42 @@ def lyapunov_bound(A: ArrayLike, c: float) -> TransientBound:
             f"Lyapunov SDP for c={c_!r} not solved (status {prob.status})",
             status=str(prob.status),
         )
-    Pv = 0.5 * (P.value + P.value.T)
+    return _checked_lyapunov(A_, c_, P.value, str(prob.status))
+
+
+def _lyapunov_sdp_2x2(A: NDArray[np.float64], c: float) -> tuple[str, NDArray[np.float64]]:
+    """:func:`lyapunov_bound`'s SDP for 2x2 ``A`` on Clarabel's API, ``[[a, b], [b, d]] >= 0``
+    as ``(a + d, a - d, 2 b)`` in the second-order cone; variables ``(p11, p12, p22, g)``;
+    cones ``S0 + sum_v x_v S_v >= 0`` for ``P - I``, ``g I - P``, ``-(A'P + PA - 2cP)``."""
+    import clarabel
+    import scipy.sparse as sp
+
+    W = np.array([[[1.0, 0], [0, 1]], [[1.0, 0], [0, -1]], [[0, 1.0], [1, 0]]])
+    basis = [np.array(B, float) for B in ([[1, 0], [0, 0]], [[0, 1], [1, 0]], [[0, 0], [0, 1]])]
+    eye, zero = np.eye(2), np.zeros((2, 2))
+    cones = [(-eye, basis + [zero]), (zero, [-B for B in basis] + [eye]),
+             (zero, [-(A.T @ B + B @ A - 2.0 * c * B) for B in basis] + [zero])]
+    Am = -np.vstack([np.stack([np.einsum("rij,ij->r", W, M) for M in Sv], axis=1)
+                     for _, Sv in cones])
+    b = np.concatenate([np.einsum("rij,ij->r", W, S0) for S0, _ in cones])
+    (settings := clarabel.DefaultSettings()).verbose = False
+    try:
+        sol = clarabel.DefaultSolver(sp.csc_matrix((4, 4)), np.array([0, 0, 0, 1.0]), sp.csc_matrix(
+            Am), b, [clarabel.SecondOrderConeT(3)] * 3, settings).solve()
+    except Exception as exc:  # noqa: BLE001 - any solver fault is reported, never raw
+        raise CertificateError(f"Lyapunov SDP failed: {exc}", status="error") from None
+    status = {"Solved": "optimal", "AlmostSolved": "optimal_inaccurate"}.get(str(sol.status), "")
+    if status not in ("optimal", "optimal_inaccurate"):
+        raise CertificateError(f"Lyapunov SDP for c={c!r} not solved (status {sol.status})",
+                               status=str(sol.status))
+    return status, np.array([[sol.x[0], sol.x[1]], [sol.x[1], sol.x[2]]], dtype=float)
+
+
+def _checked_lyapunov(A_: NDArray[np.float64], c_: float, P: Any, status: str) -> TransientBound:
+    """Re-verify a solver's ``P`` without the solver and build the bound."""
+    if P is None or not np.all(np.isfinite(P)):
+        raise CertificateError(f"Lyapunov SDP for c={c_!r}: no finite P", status=status)
+    Pv = 0.5 * (P + P.T)
     ev = np.linalg.eigvalsh(Pv)
     L = A_.T @ Pv + Pv @ A_ - 2.0 * c_ * Pv
     worst = float(np.max(np.linalg.eigvalsh(0.5 * (L + L.T))))
@@ -441,7 +490,7 @@ def lyapunov_bound(A: ArrayLike, c: float) -> TransientBound:
         raise CertificateError(
             f"Lyapunov P fails re-verification: min eig P = {ev[0]!r}, "
             f"max eig(A'P + PA - 2cP) = {worst!r}",
-            status=str(prob.status),
+            status=status,
             condition="A'P + PA - 2cP <= 0",
         )
     return TransientBound(0.5 * math.log(float(ev[-1] / ev[0])), c_, "lyapunov", None,

@@ -6,12 +6,25 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from ._common import progress, read_scenario, write_json, write_report
+from ._common import (
+    input_file,
+    output_dir,
+    output_file,
+    read_scenario,
+    write_json,
+    write_report,
+)
+from ._progress import add_quiet_argument, step_printer
+from ._sections import section_progress
+
+#: Sections of ``reproduce`` in the order build_report runs them (``analyze``: no claims).
+_SECTIONS = ("claims", "bounds", "certificates", "scenarios", "figures")
 
 
 def _add_check_paper(sub: Any) -> None:
     p = sub.add_parser("check-paper", help="recompute every checkable claim of the paper")
-    p.add_argument("--json", metavar="FILE", help="also write {claims: [...]} as JSON")
+    p.add_argument("--json", metavar="FILE", type=output_file,
+                   help="also write {claims: [...]} as JSON")
     p.add_argument("--strict", action="store_true",
                    help="exit 1 if any claim is not reproduced")
     p.add_argument("--verbose", "-v", action="store_true", help="print the explanations")
@@ -46,10 +59,12 @@ def _add_reproduce(sub: Any) -> None:
         help="the main job: claims, bounds, dwell times, LMI certificates and both scenarios "
         "of the paper, as report.md, report.json and PNG figures",
     )
-    p.add_argument("--out", default="mapof-report", metavar="DIR",
-                   help="output directory (default mapof-report/)")
+    p.add_argument("--out", default="mapof-report", metavar="DIR", type=output_dir,
+                   help="output directory (default mapof-report/; created if missing, "
+                   "its parent must exist)")
     p.add_argument("--quick", action="store_true",
                    help="coarser LMI certificates (4 segments) for CI; same sections")
+    add_quiet_argument(p)
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
@@ -58,9 +73,10 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     from ..report.build import build_report
 
     t0 = time.perf_counter()
-    report = build_report(quick=args.quick, progress=progress)
+    with section_progress(args, _SECTIONS, "reproduce") as say:
+        report = build_report(quick=args.quick, progress=say)
     out = Path(args.out)
-    progress(f"writing {out}/report.md, report.json and {len(report.figures)} figures")
+    step_printer(args)(f"writing {out}/report.md, report.json and {len(report.figures)} figures")
     write_report(report, out)
     counts: dict[str, int] = {}
     for c in report.data.get("claims", []):
@@ -94,11 +110,14 @@ def _add_analyze(sub: Any) -> None:
                    help="T_D1 for the simulation and the T_D2 certificate (default 1.60 s)")
     p.add_argument("--T-D2", dest="T_D2", type=float, default=None,
                    help="T_D2 for the simulation (default 6.25 s)")
-    p.add_argument("--scenario", metavar="FILE.json", default=None,
+    p.add_argument("--scenario", metavar="FILE.json", default=None, type=input_file,
                    help="scenario to simulate: {\"start\", \"target\", \"obstacles\"} "
                    "(default the paper's Scenario 1)")
-    p.add_argument("--out", default="mapof-analysis", metavar="DIR")
+    p.add_argument("--out", default="mapof-analysis", metavar="DIR", type=output_dir,
+                   help="output directory (default mapof-analysis/; created if missing, "
+                   "its parent must exist)")
     p.add_argument("--quick", action="store_true", help="coarser LMI certificates")
+    add_quiet_argument(p)
 
 
 def _cmd_analyze(args: argparse.Namespace) -> int:
@@ -118,8 +137,9 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         T_D2=paper.DWELL.T_D2 if args.T_D2 is None else args.T_D2,
     )
     scenario = None if args.scenario is None else read_scenario(args.scenario)
-    report = build_report(gains, geometry, paper_comparison=False, scenario=scenario,
-                          dwell=dwell, quick=args.quick, progress=progress)
+    with section_progress(args, _SECTIONS[1:], "analyze") as say:
+        report = build_report(gains, geometry, paper_comparison=False, scenario=scenario,
+                              dwell=dwell, quick=args.quick, progress=say)
     out = Path(args.out)
     write_report(report, out)
     print(f"report: {out / 'report.md'}")

@@ -1,0 +1,211 @@
+"""The falsifier's objective: simulate scenarios and measure their clearance.
+
+One function, :func:`evaluate_scenarios`, turns scenarios into :class:`Outcome` values
+(clearance to the nearest obstacle, which obstacle, when, how the run ended); every
+optimizer of :mod:`mapof_hybrid.safety.falsify` goes through it, so the simulation
+backend (reference :func:`~mapof_hybrid.sim.exact.simulate` loop, a process pool) is
+chosen in one place. :func:`trajectory_min_clearance` is the one place that measures a
+trajectory (the exact clearance of :mod:`mapof_hybrid.sim.clearance`). Robustness is
+``clearance - radius`` (smaller is worse; negative is a violation of the minimum
+distance mu = 5 cm of Section V).
+
+References
+----------
+Archila, Vande Wouwer, Schiffer, Section V ("the minimum distance between the UAV and
+the obstacle is mu = 5 cm").
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..model import paper
+from ..model.geometry import Reading
+from ..model.params import DwellTimes, Gains, Geometry, Scenario
+from ..model.supervisor import Rules
+from ..sim.clearance import trajectory_clearance
+from ..sim.exact import HybridTrajectory, simulate
+
+#: Smallest batch per worker sent to a process pool (see :func:`evaluate_scenarios`).
+MIN_POOL_BATCH = 16
+
+__all__ = [
+    "Outcome",
+    "SimSettings",
+    "evaluate_scenarios",
+    "scenario_record",
+    "trajectory_min_clearance",
+]
+
+
+@dataclass(frozen=True)
+class SimSettings:
+    """What is held fixed while scenarios vary: the controller and the simulator options.
+
+    Defaults are the paper's (Section V) and those of ``mapof-hybrid simulate``, so a
+    counterexample saved by the falsifier replays with ``simulate --scenario FILE``.
+    """
+
+    gains: Gains = paper.GAINS
+    geometry: Geometry = paper.GEOMETRY
+    dwell: DwellTimes = paper.DWELL
+    reading: Reading = Reading.CORRECTED
+    rules: Rules = Rules.COROLLARY
+    horizon: float = 60.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "reading", Reading(self.reading))
+        object.__setattr__(self, "rules", Rules(self.rules))
+        h = float(self.horizon)
+        if not (math.isfinite(h) and h > 0):
+            raise ParameterError(f"horizon must be finite and > 0, got {self.horizon!r}")
+        object.__setattr__(self, "horizon", h)
+
+    def simulate(self, scenario: Scenario) -> HybridTrajectory:
+        """The exact hybrid run of ``scenario`` under these settings."""
+        return simulate(scenario, self.gains, self.geometry, self.dwell,
+                        reading=self.reading, rules=self.rules, horizon=self.horizon)
+
+    def as_dict(self) -> dict[str, Any]:
+        g, ge, d = self.gains, self.geometry, self.dwell
+        return {
+            "gains": {"k_eta": g.k_eta, "k_zeta": g.k_zeta, "k_d": g.k_d, "k_g": g.k_g},
+            "geometry": {"r_m": ge.r_m, "r_d": ge.r_d, "goal_offset": ge.goal_offset},
+            "dwell": {"T_D1": d.T_D1, "T_D2": d.T_D2},
+            "reading": self.reading.value, "rules": self.rules.value,
+            "horizon": self.horizon,
+        }
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """Clearance of one simulated scenario.
+
+    Attributes
+    ----------
+    clearance : float
+        ``min_t min_j ||xi(t) - zeta_j||`` over the run, m (``inf`` without obstacles).
+    obstacle : int
+        Index of the closest obstacle (-1 if none).
+    time : float
+        When the minimum is reached, s.
+    termination : str
+        :class:`~mapof_hybrid.sim.trajectory.Termination` value of the run.
+    time_to_target : float or None
+        s, None if the target was not reached.
+    """
+
+    clearance: float
+    obstacle: int
+    time: float
+    termination: str
+    time_to_target: float | None = field(default=None)
+
+    def robustness(self, radius: float) -> float:
+        """``clearance - radius``, m (negative: the minimum distance is violated)."""
+        return self.clearance - radius
+
+
+def trajectory_min_clearance(tr: HybridTrajectory) -> tuple[float, int, float]:
+    """``(distance, obstacle, time)`` of the closest approach to any obstacle.
+
+    The single place the falsifier measures a run: the exact clearance of
+    :func:`mapof_hybrid.sim.clearance.trajectory_clearance` (certified bracketing on the
+    closed-form flow, never sampling). ``(inf, -1, 0)`` without obstacles.
+    """
+    c = trajectory_clearance(tr)
+    return float(c.distance), int(c.obstacle), float(c.time)
+
+
+def _outcome(tr: HybridTrajectory) -> Outcome:
+    d, j, t = trajectory_min_clearance(tr)
+    return Outcome(d, j, t, tr.termination.value, tr.time_to_target)
+
+
+def scenario_record(scenario: Scenario) -> dict[str, Any]:
+    """The scenario-file JSON of ``scenario`` (read by ``simulate --scenario``).
+
+    Floats are kept as Python floats, which :mod:`json` writes with ``repr``: the
+    file reads back to the identical scenario, so the run replays exactly.
+    """
+    return {
+        "name": scenario.name,
+        "start": list(scenario.start),
+        "start_velocity": list(scenario.start_velocity),
+        "target": list(scenario.target),
+        "obstacles": [list(z) for z in scenario.obstacles],
+    }
+
+
+def _scenario_from_record(rec: dict[str, Any]) -> Scenario:
+    return Scenario(start=rec["start"], target=rec["target"], obstacles=rec["obstacles"],
+                    start_velocity=rec["start_velocity"], name=rec["name"])
+
+
+def _settings_from_dict(d: dict[str, Any]) -> SimSettings:
+    return SimSettings(Gains(**d["gains"]), Geometry(**d["geometry"]), DwellTimes(**d["dwell"]),
+                       Reading(d["reading"]), Rules(d["rules"]), d["horizon"])
+
+
+def evaluate_task(task: dict[str, Any]) -> dict[str, Any]:
+    """Picklable task function of the parallel path: one scenario -> its outcome record."""
+    o = _outcome(_settings_from_dict(task["settings"]).simulate(
+        _scenario_from_record(task["scenario"])))
+    return {"clearance": o.clearance if math.isfinite(o.clearance) else None,
+            "obstacle": o.obstacle, "time": o.time, "termination": o.termination,
+            "time_to_target": o.time_to_target}
+
+
+def evaluate_scenarios(
+    scenarios: Sequence[Scenario],
+    settings: SimSettings,
+    *,
+    workers: int = 1,
+    progress: Callable[[int], None] | None = None,
+) -> list[Outcome]:
+    """Simulate every scenario and return its :class:`Outcome`, in order.
+
+    Parameters
+    ----------
+    scenarios : sequence of Scenario
+        Already checked with :func:`~mapof_hybrid.model.params.check_scenario`.
+    settings : SimSettings
+    workers : int, default 1
+        1: in this process (reference simulator loop). > 1: a local process pool
+        through :func:`mapof_hybrid.runtime.run_tasks`, for batches of at least
+        :data:`MIN_POOL_BATCH` runs per worker (each call starts its pool, which costs
+        a process start and an import; smaller batches run in this process).
+    progress : callable, optional
+        Called with the number of runs finished.
+
+    Raises
+    ------
+    ParameterError
+        ``workers < 1``.
+    """
+    if not isinstance(workers, int | np.integer) or workers < 1:
+        raise ParameterError(f"workers must be an integer >= 1, got {workers!r}")
+    if workers == 1 or len(scenarios) < MIN_POOL_BATCH * workers:
+        out = []
+        for sc in scenarios:
+            out.append(_outcome(settings.simulate(sc)))
+            if progress is not None:
+                progress(1)
+        return out
+    from ..runtime import run_tasks
+
+    sd = settings.as_dict()
+    tasks = [{"key": str(i), "scenario": scenario_record(sc), "settings": sd}
+             for i, sc in enumerate(scenarios)]
+    chunk = max(1, len(tasks) // (4 * workers))
+    recs = run_tasks(evaluate_task, tasks, workers=int(workers), progress=progress,
+                     chunk=chunk)
+    return [Outcome(math.inf if r["clearance"] is None else float(r["clearance"]),
+                    int(r["obstacle"]), float(r["time"]), str(r["termination"]),
+                    r["time_to_target"]) for r in recs]
