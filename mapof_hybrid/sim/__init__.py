@@ -9,6 +9,7 @@ simulator (:func:`simulate`, :mod:`~mapof_hybrid.sim.exact`), its immutable resu
 
 from __future__ import annotations
 
+from .batch import BatchResult, simulate_batch
 from .clearance import (
     DEFAULT_RADIUS,
     Clearance,
@@ -45,6 +46,7 @@ from .scenarios import (
 )
 
 __all__ = [
+    "BatchResult",
     "arc_clearance",
     "Arc",
     "Clearance",
@@ -67,6 +69,7 @@ __all__ = [
     "Segment",
     "segment_clearance",
     "simulate",
+    "simulate_batch",
     "SwitchEvent",
     "Termination",
     "trajectory_clearance",

@@ -8,8 +8,9 @@ scenarios without the Python overhead of the reference. Each function mirrors on
 ``_cs``, ``_growth``
     :meth:`ModeFlow.cs_scalar`, :meth:`ModeFlow.growth` (``e^{-d t} C(t)``, ``e^{-d t} S(t)``
     and their bounds over a step).
-``make_arc``, ``arc_state``
-    :class:`Arc` (the rows ``Y``, ``Z`` of the derivatives at ``t0``) and :meth:`Arc.state`.
+``make_arc``, ``arc_state``, ``fill_table``
+    :class:`Arc` (the rows ``Y``, ``Z`` of the derivatives at ``t0``), :meth:`Arc.state`
+    and the line projections of ``flow._Scan``.
 ``first_crossing``
     :func:`flow.first_crossing` with the same grid (``h0``, chunks of 32 steps, the
     non-finite check per chunk), the same classification (``_classify``: sign flip,
@@ -26,7 +27,9 @@ scenarios without the Python overhead of the reference. Each function mirrors on
 
 Arc layout (a float64 vector): ``t0, s, k_d, d, D, q_x, q_y``, then ``Y`` (5 x 2,
 ``e, xi', xi'', xi''', xi''''`` at ``t0``) and ``Z = d Y + Y'`` (5 x 2). Event table
-``ev`` (K x 8): ``w_p, c_x, c_y, n_x, n_y, w_v, k, is_line``.
+``TB`` (K x ``TB_COLS``): ``w_p, c_x, c_y, n_x, n_y, w_v, k, is_line`` and the per-arc
+projections of :func:`fill_table`. Arrays are packed so that the hot loop passes few of
+them (numba reference-counts every array argument).
 
 Not imported by ``import mapof_hybrid`` (numba loads only inside ``simulate_batch``).
 
@@ -49,6 +52,10 @@ _INFL = 1.0 + 1e-9
 NONE, FOUND, UNCERTAIN, NONFINITE = 0, 1, 2, 3
 
 ARC_LEN = 27
+#: columns of the event table: ``w_p, c_x, c_y, n_x, n_y, w_v, k, is_line`` (0-7) from
+#: the problem, then per arc (:func:`fill_table`) ``n . Y``, ``n . Z``, ``n . q - k``,
+#: ``|q - c|``, ``|n|``
+TB_COLS = 21
 
 
 @njit(cache=True, inline='always')
@@ -108,22 +115,17 @@ def arc_state(A: np.ndarray, t: float) -> tuple[float, float, float, float]:
 
 
 @njit(cache=True)
-def line_projections(A: np.ndarray, ev: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
-                                                             np.ndarray]:
-    """``n . Y``, ``n . Z`` (5 x K), ``n . q - k`` and ``|q - c|`` per event function."""
-    K = ev.shape[0]
-    PY = np.zeros((5, K))
-    PZ = np.zeros((5, K))
-    ginf = np.zeros(K)
-    qc = np.zeros(K)
-    for k in range(K):
-        nx, ny = ev[k, 3], ev[k, 4]
+def fill_table(A: np.ndarray, TB: np.ndarray) -> None:
+    """Per-arc columns of the event table: ``n . Y``, ``n . Z`` (8-12, 13-17), ``n . q - k``
+    (18), ``|q - c|`` (19), ``|n|`` (20)."""
+    for k in range(TB.shape[0]):
+        nx, ny = TB[k, 3], TB[k, 4]
         for m in range(5):
-            PY[m, k] = A[7 + 2 * m] * nx + A[8 + 2 * m] * ny
-            PZ[m, k] = A[17 + 2 * m] * nx + A[18 + 2 * m] * ny
-        ginf[k] = (nx * A[5] + ny * A[6]) - ev[k, 6]
-        qc[k] = math.hypot(A[5] - ev[k, 1], A[6] - ev[k, 2])
-    return PY, PZ, ginf, qc
+            TB[k, 8 + m] = A[7 + 2 * m] * nx + A[8 + 2 * m] * ny
+            TB[k, 13 + m] = A[17 + 2 * m] * nx + A[18 + 2 * m] * ny
+        TB[k, 18] = (nx * A[5] + ny * A[6]) - TB[k, 6]
+        TB[k, 19] = math.hypot(A[5] - TB[k, 1], A[6] - TB[k, 2])
+        TB[k, 20] = 0.0 if nx == 0.0 and ny == 0.0 else math.hypot(nx, ny)
 
 
 @njit(cache=True, inline='always')
@@ -137,8 +139,8 @@ def _norm(x: float, y: float) -> float:
 @njit(cache=True, inline='always')
 def _point(A: np.ndarray, t: float, h: float) -> tuple[float, float, float, float, float,
                                                          float, float, float, float, float]:
-    """``C, S`` at ``t``: position ``x, y``, velocity, acceleration, and the bounds
-    ``E, V, A, J`` on the norms of ``e``, ``xi'``, ``xi''``, ``xi'''`` over ``[t, t + h]``
+    """At ``t``: position ``x, y``, velocity, acceleration, and the bounds ``E, V, A, J``
+    on the norms of ``e``, ``xi'``, ``xi''``, ``xi'''`` over ``[t, t + h]``
     (:meth:`Arc.bounds`)."""
     d, D = A[3], A[4]
     C, S = _cs(D, d, t - A[0])
@@ -156,59 +158,73 @@ def _point(A: np.ndarray, t: float, h: float) -> tuple[float, float, float, floa
 
 
 @njit(cache=True, inline='always')
-def _eval(A: np.ndarray, ev: np.ndarray, PY: np.ndarray, PZ: np.ndarray, ginf: np.ndarray,
-          qc: np.ndarray, t: float, h: float, k0: int, k1: int, g: np.ndarray,
-          dg: np.ndarray, M: np.ndarray) -> None:
-    """``g``, ``g'`` at ``t`` and ``M >= |g''|`` on ``[t, t + h]`` for ``k0 <= k < k1``."""
-    d, D = A[3], A[4]
-    C, S = _cs(D, d, t - A[0])
-    gC, gS = _growth(D, d, h)
-    quad = False
-    for k in range(k0, k1):
-        if ev[k, 7] != 0.0:
-            P0 = C * PY[0, k] + S * PZ[0, k]
-            P1 = C * PY[1, k] + S * PZ[1, k]
-            P2 = C * PY[2, k] + S * PZ[2, k]
-            P3 = C * PY[3, k] + S * PZ[3, k]
-            g[k] = ginf[k] + P0
-            dg[k] = P1
-            M[k] = (gC * abs(P2) + gS * abs(d * P2 + P3)) * _INFL
-        else:
-            quad = True
-    if not quad:
-        return
-    x, y, vx, vy, ax, ay, E, V, Ab, J = _point(A, t, h)
-    vv = vx * vx + vy * vy
-    va = vx * ax + vy * ay
-    for k in range(k0, k1):
-        if ev[k, 7] == 0.0:
-            wp, wv = ev[k, 0], ev[k, 5]
-            nx, ny = ev[k, 3], ev[k, 4]
-            dx, dy = x - ev[k, 1], y - ev[k, 2]
-            g[k] = wp * (dx * dx + dy * dy) + (x * nx + y * ny) + wv * vv - ev[k, 6]
-            dg[k] = (2.0 * wp * (dx * vx + dy * vy) + (vx * nx + vy * ny) + 2.0 * wv * va)
-            nn = 0.0 if nx == 0.0 and ny == 0.0 else math.hypot(nx, ny)
-            Mk = (2.0 * abs(wp) * ((V * V) + (qc[k] + E) * Ab) + nn * Ab
-                  + 2.0 * abs(wv) * ((Ab * Ab) + (V * J)))
-            M[k] = Mk * _INFL + 1e-300
+def _bounds(A: np.ndarray, t: float, h: float) -> tuple[float, float, float, float]:
+    """``E, V, A, J`` of :func:`_point` over ``[t, t + h]``."""
+    _, _, _, _, _, _, E, V, Ab, J = _point(A, t, h)
+    return E, V, Ab, J
 
 
 @njit(cache=True, inline='always')
-def _gk(A: np.ndarray, ev: np.ndarray, PY: np.ndarray, PZ: np.ndarray, ginf: np.ndarray,
-        k: int, t: float) -> float:
+def _line_vals(A: np.ndarray, TB: np.ndarray, k: int, C: float, S: float, gC: float,
+               gS: float) -> tuple[float, float, float, float, float]:
+    """Line ``k``: ``g``, ``g'``, ``M`` of ``_Scan.eval`` and ``|P2|, |d P2 + P3|``."""
+    P0 = C * TB[k, 8] + S * TB[k, 13]
+    P1 = C * TB[k, 9] + S * TB[k, 14]
+    P2 = C * TB[k, 10] + S * TB[k, 15]
+    P3 = C * TB[k, 11] + S * TB[k, 16]
+    a2, a3 = abs(P2), abs(A[3] * P2 + P3)
+    return TB[k, 18] + P0, P1, (gC * a2 + gS * a3) * _INFL, a2, a3
+
+
+@njit(cache=True, inline='always')
+def _quad_vals(TB: np.ndarray, k: int, x: float, y: float, vv: float, vx: float, vy: float,
+               va: float) -> tuple[float, float]:
+    """Circle or target quadric ``k``: ``g``, ``g'`` (``EventFunctions.values``)."""
+    wp, wv, nx, ny = TB[k, 0], TB[k, 5], TB[k, 3], TB[k, 4]
+    dx, dy = x - TB[k, 1], y - TB[k, 2]
+    g = wp * (dx * dx + dy * dy) + (x * nx + y * ny) + wv * vv - TB[k, 6]
+    dg = (2.0 * wp * (dx * vx + dy * vy) + (vx * nx + vy * ny) + 2.0 * wv * va)
+    return g, dg
+
+
+@njit(cache=True, inline='always')
+def _quad_M(TB: np.ndarray, k: int, E: float, V: float, Ab: float, J: float) -> float:
+    """``EventFunctions.curvature_bound`` for quadric ``k``."""
+    Mk = (2.0 * abs(TB[k, 0]) * ((V * V) + (TB[k, 19] + E) * Ab) + TB[k, 20] * Ab
+          + 2.0 * abs(TB[k, 5]) * ((Ab * Ab) + (V * J)))
+    return Mk * _INFL + 1e-300
+
+
+@njit(cache=True)
+def _eval1(A: np.ndarray, TB: np.ndarray, t: float, h: float, k: int
+           ) -> tuple[float, float, float]:
+    """``g_k``, ``g_k'`` at ``t`` and ``M >= |g_k''|`` on ``[t, t + h]`` (``_Scan.eval``)."""
+    d, D = A[3], A[4]
+    C, S = _cs(D, d, t - A[0])
+    if TB[k, 7] != 0.0:
+        gC, gS = _growth(D, d, h)
+        g, dg, M, _, _ = _line_vals(A, TB, k, C, S, gC, gS)
+        return g, dg, M
+    x, y, vx, vy, ax, ay, E, V, Ab, J = _point(A, t, h)
+    g, dg = _quad_vals(TB, k, x, y, vx * vx + vy * vy, vx, vy, vx * ax + vy * ay)
+    return g, dg, _quad_M(TB, k, E, V, Ab, J)
+
+
+@njit(cache=True, inline='always')
+def _gk(A: np.ndarray, TB: np.ndarray, k: int, t: float) -> float:
     """``g_k(t)`` as the reference's Brent callback computes it (``_Scan.scalar``)."""
     C, S = _cs(A[4], A[3], t - A[0])
-    if ev[k, 7] != 0.0:
-        return ginf[k] + C * PY[0, k] + S * PZ[0, k]
-    qx, qy = A[5] - ev[k, 1], A[6] - ev[k, 2]
+    if TB[k, 7] != 0.0:
+        return TB[k, 18] + C * TB[k, 8] + S * TB[k, 13]
+    qx, qy = A[5] - TB[k, 1], A[6] - TB[k, 2]
     px = qx + C * A[7] + S * A[17]
     py = qy + C * A[8] + S * A[18]
     ux = C * A[9] + S * A[19]
     uy = C * A[10] + S * A[20]
-    return ev[k, 0] * (px * px + py * py) + ev[k, 5] * (ux * ux + uy * uy) - ev[k, 6]
+    return TB[k, 0] * (px * px + py * py) + TB[k, 5] * (ux * ux + uy * uy) - TB[k, 6]
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _fz(A: np.ndarray, zx: float, zy: float, t: float) -> float:
     """``(xi - zeta) . xi'`` at ``t`` (half the derivative of the squared distance)."""
     C, S = _cs(A[4], A[3], t - A[0])
@@ -218,14 +234,13 @@ def _fz(A: np.ndarray, zx: float, zy: float, t: float) -> float:
 
 
 @njit(cache=True)
-def _brent(A: np.ndarray, ev: np.ndarray, PY: np.ndarray, PZ: np.ndarray, ginf: np.ndarray,
-           k: int, zx: float, zy: float, xa: float, xb: float, xtol: float,
-           rtol: float) -> tuple[float, bool]:
+def _brent(A: np.ndarray, TB: np.ndarray, k: int, zx: float, zy: float, xa: float, xb: float,
+           xtol: float, rtol: float) -> tuple[float, bool]:
     """scipy's ``brentq.c`` on ``g_k`` (``k >= 0``) or on ``_fz`` (``k < 0``); (root, converged)."""
     xpre, xcur = xa, xb
     xblk, fblk, spre, scur = 0.0, 0.0, 0.0, 0.0
     if k >= 0:
-        fpre, fcur = _gk(A, ev, PY, PZ, ginf, k, xpre), _gk(A, ev, PY, PZ, ginf, k, xcur)
+        fpre, fcur = _gk(A, TB, k, xpre), _gk(A, TB, k, xcur)
     else:
         fpre, fcur = _fz(A, zx, zy, xpre), _fz(A, zx, zy, xcur)
     if fpre == 0.0:
@@ -263,7 +278,7 @@ def _brent(A: np.ndarray, ev: np.ndarray, PY: np.ndarray, PZ: np.ndarray, ginf: 
             xcur += scur
         else:
             xcur += delta if sbis > 0 else -delta
-        fcur = _gk(A, ev, PY, PZ, ginf, k, xcur) if k >= 0 else _fz(A, zx, zy, xcur)
+        fcur = _gk(A, TB, k, xcur) if k >= 0 else _fz(A, zx, zy, xcur)
     return xcur, False
 
 
@@ -278,181 +293,146 @@ def _classify(g0: float, g1: float, dg0: float, M: float, h: float) -> tuple[boo
 
 
 @njit(cache=True)
-def _first_root(A: np.ndarray, ev: np.ndarray, PY: np.ndarray, PZ: np.ndarray,
-                ginf: np.ndarray, qc: np.ndarray, k: int, a: float, b: float, clean: bool,
-                h_min: float, xtol: float) -> tuple[int, float]:
-    """``flow._first_root`` without recursion: (FOUND, t), (NONE, 0) or (UNCERTAIN, 0)."""
-    K = ev.shape[0]
-    g, dg, M = np.empty(K), np.empty(K), np.empty(K)
-    gs, dgs, Ms = np.empty(9), np.empty(9), np.empty(9)
-    sa, sb = np.empty(128), np.empty(128)
-    sc = np.zeros(128, dtype=np.bool_)
-    top = 0
-    sa[0], sb[0], sc[0] = a, b, clean
+def _first_root(A: np.ndarray, TB: np.ndarray, ST: np.ndarray, k: int, a: float, b: float,
+                clean: bool, h_min: float, xtol: float) -> tuple[int, float]:
+    """``flow._first_root`` without recursion: (FOUND, t), (NONE, 0) or (UNCERTAIN, 0).
+
+    ``ST`` (7 x 128) is scratch: the interval stack (rows 0-2) and the nine points of a
+    subdivision with ``g, g', M`` (rows 3-6)."""
+    cap = ST.shape[1]
+    ST[0, 0], ST[1, 0], ST[2, 0] = a, b, 1.0 if clean else 0.0
     top = 1
     while top > 0:
         top -= 1
-        a, b, cl = sa[top], sb[top], sc[top]
+        a, b, cl = ST[0, top], ST[1, top], ST[2, top] != 0.0
         if cl or b - a <= h_min:
-            ga, gb = _gk(A, ev, PY, PZ, ginf, k, a), _gk(A, ev, PY, PZ, ginf, k, b)
+            ga, gb = _gk(A, TB, k, a), _gk(A, TB, k, b)
             if (ga >= 0.0) == (gb >= 0.0):
                 return UNCERTAIN, 0.0  # the reference decides this graze by fiat
-            r, ok = _brent(A, ev, PY, PZ, ginf, k, 0.0, 0.0, a, b, xtol, 1e-15)
+            r, ok = _brent(A, TB, k, 0.0, 0.0, a, b, xtol, 1e-15)
             if not ok:
                 return UNCERTAIN, 0.0
             return FOUND, r
         step = (b - a) / 8.0
-        ts = np.empty(9)
+        for i in range(8):
+            ST[3, i] = i * step + a
+        ST[3, 8] = b
         for i in range(9):
-            ts[i] = i * step + a
-        ts[8] = b
-        for i in range(9):
-            _eval(A, ev, PY, PZ, ginf, qc, ts[i], ts[i + 1] - ts[i] if i < 8 else 0.0,
-                  k, k + 1, g, dg, M)
-            gs[i], dgs[i], Ms[i] = g[k], dg[k], M[k]
-        if top + 8 > 128:
+            ST[4, i], ST[5, i], ST[6, i] = _eval1(
+                A, TB, ST[3, i], ST[3, i + 1] - ST[3, i] if i < 8 else 0.0, k)
+        if top + 8 > cap:
             return UNCERTAIN, 0.0
         for i in range(7, -1, -1):  # pushed in reverse: the earliest step is popped first
-            fl, cli, un = _classify(gs[i], gs[i + 1], dgs[i], Ms[i], ts[i + 1] - ts[i])
+            fl, cli, un = _classify(ST[4, i], ST[4, i + 1], ST[5, i], ST[6, i],
+                                    ST[3, i + 1] - ST[3, i])
             if fl or un:
-                sa[top], sb[top], sc[top] = ts[i], ts[i + 1], cli
+                ST[0, top], ST[1, top], ST[2, top] = ST[3, i], ST[3, i + 1], 1.0 if cli else 0.0
                 top += 1
     return NONE, 0.0
 
 
 @njit(cache=True, inline='always')
-def _bounds(A: np.ndarray, t: float, h: float, C: float, S: float
-            ) -> tuple[float, float, float, float]:
-    """``E, V, A, J`` of :func:`_point` over ``[t, t + h]`` from ``C, S`` at ``t``."""
-    d, D = A[3], A[4]
-    gC, gS = _growth(D, d, h)
-    e0x, e0y = C * A[7] + S * A[17], C * A[8] + S * A[18]
-    v0x, v0y = C * A[9] + S * A[19], C * A[10] + S * A[20]
-    a0x, a0y = C * A[11] + S * A[21], C * A[12] + S * A[22]
-    j0x, j0y = C * A[13] + S * A[23], C * A[14] + S * A[24]
-    s0x, s0y = C * A[15] + S * A[25], C * A[16] + S * A[26]
-    E = gC * _norm(e0x, e0y) + gS * _norm(d * e0x + v0x, d * e0y + v0y)
-    V = gC * _norm(v0x, v0y) + gS * _norm(d * v0x + a0x, d * v0y + a0y)
-    Ab = gC * _norm(a0x, a0y) + gS * _norm(d * a0x + j0x, d * a0y + j0y)
-    J = gC * _norm(j0x, j0y) + gS * _norm(d * j0x + s0x, d * j0y + s0y)
-    return E, V, Ab, J
+def _screen(g: float, dg: float, MH: float, H: float, kk: float) -> bool:
+    """No zero on ``[t, t + H]``: ``|g| > |g'| H + M_H H^2 / 2`` (Taylor), with margin."""
+    return abs(g) > (abs(dg) * H + MH * H * H / 2.0) * _INFL + 1e-12 * (1.0 + abs(kk))
 
 
-@njit(cache=True, inline='always')
-def _eval_screen(A: np.ndarray, ev: np.ndarray, PY: np.ndarray, PZ: np.ndarray,
-                 ginf: np.ndarray, qc: np.ndarray, t: float, h: float, H: float,
-                 need: np.ndarray, left: np.ndarray, skip: np.ndarray, g: np.ndarray,
-                 dg: np.ndarray, M: np.ndarray) -> None:
-    """:func:`_eval` for the functions with ``need[k]``; for those with ``left[k]`` (the
-    step ``[t, t + h]`` is still to be classified) also ``M`` and a screen: if
-    ``|g| > |g'| H + M_H H^2 / 2`` (``M_H >= |g''|`` over ``[t, t + H]``, Taylor) the
-    function has no zero in ``[t, t + H]``: ``skip[k] = t + H`` and ``left[k] = False``.
-    The values ``g, g', M`` are those of :func:`_eval` (so of the reference), bit for bit.
+@njit(cache=True)
+def _eval_screen(A: np.ndarray, TB: np.ndarray, W: np.ndarray, c: int, t: float, h: float,
+                 H: float) -> None:
+    """``g, g'`` (rows ``c``, ``2 + c`` of ``W``) at ``t`` for the functions with
+    ``need`` (row 9); for those with ``left`` (row 8: the step ``[t, t + h]`` is still to be
+    classified) also ``M`` (row ``4 + c``) and a screen: if ``|g| > |g'| H + M_H H^2 / 2``
+    (``M_H >= |g''|`` over ``[t, t + H]``) the function has no zero in ``[t, t + H]``:
+    ``skip`` (row 6) ``= t + H`` and ``left = 0``. The values ``g, g', M`` are those of
+    :func:`_eval1` (so of the reference), bit for bit.
     """
     d, D = A[3], A[4]
     C, S = _cs(D, d, t - A[0])
     gC, gS = _growth(D, d, h)
     gCH, gSH = _growth(D, d, H)
-    K = ev.shape[0]
+    K = TB.shape[0]
     quad = False
     for k in range(K):
-        if not need[k]:
+        if W[9, k] == 0.0:
             continue
-        if ev[k, 7] != 0.0:
-            P0 = C * PY[0, k] + S * PZ[0, k]
-            P1 = C * PY[1, k] + S * PZ[1, k]
-            P2 = C * PY[2, k] + S * PZ[2, k]
-            P3 = C * PY[3, k] + S * PZ[3, k]
-            g[k] = ginf[k] + P0
-            dg[k] = P1
-            if left[k]:
-                M[k] = (gC * abs(P2) + gS * abs(d * P2 + P3)) * _INFL
-                MH = (gCH * abs(P2) + gSH * abs(d * P2 + P3)) * _INFL
-                if abs(g[k]) > (abs(P1) * H + MH * H * H / 2.0) * _INFL + 1e-12 * (
-                        1.0 + abs(ev[k, 6])):
-                    skip[k], left[k] = t + H, False
+        if TB[k, 7] != 0.0:
+            g, dg, M, a2, a3 = _line_vals(A, TB, k, C, S, gC, gS)
+            W[c, k], W[2 + c, k] = g, dg
+            if W[8, k] != 0.0:
+                W[4 + c, k] = M
+                if _screen(g, dg, (gCH * a2 + gSH * a3) * _INFL, H, TB[k, 6]):
+                    W[6, k], W[8, k] = t + H, 0.0
         else:
             quad = True
     if not quad:
         return
     x, y, vx, vy, ax, ay, E, V, Ab, J = _point(A, t, h)
-    EH, VH, AH, JH = _bounds(A, t, H, C, S)
+    EH, VH, AH, JH = _bounds(A, t, H)
     vv = vx * vx + vy * vy
     va = vx * ax + vy * ay
     for k in range(K):
-        if need[k] and ev[k, 7] == 0.0:
-            wp, wv = ev[k, 0], ev[k, 5]
-            nx, ny = ev[k, 3], ev[k, 4]
-            dx, dy = x - ev[k, 1], y - ev[k, 2]
-            g[k] = wp * (dx * dx + dy * dy) + (x * nx + y * ny) + wv * vv - ev[k, 6]
-            dg[k] = (2.0 * wp * (dx * vx + dy * vy) + (vx * nx + vy * ny) + 2.0 * wv * va)
-            if left[k]:
-                nn = 0.0 if nx == 0.0 and ny == 0.0 else math.hypot(nx, ny)
-                Mk = (2.0 * abs(wp) * ((V * V) + (qc[k] + E) * Ab) + nn * Ab
-                      + 2.0 * abs(wv) * ((Ab * Ab) + (V * J)))
-                M[k] = Mk * _INFL + 1e-300
-                MH = (2.0 * abs(wp) * ((VH * VH) + (qc[k] + EH) * AH) + nn * AH
-                      + 2.0 * abs(wv) * ((AH * AH) + (VH * JH))) * _INFL + 1e-300
-                if abs(g[k]) > (abs(dg[k]) * H + MH * H * H / 2.0) * _INFL + 1e-12 * (
-                        1.0 + abs(ev[k, 6])):
-                    skip[k], left[k] = t + H, False
+        if W[9, k] != 0.0 and TB[k, 7] == 0.0:
+            g, dg = _quad_vals(TB, k, x, y, vv, vx, vy, va)
+            W[c, k], W[2 + c, k] = g, dg
+            if W[8, k] != 0.0:
+                W[4 + c, k] = _quad_M(TB, k, E, V, Ab, J)
+                if _screen(g, dg, _quad_M(TB, k, EH, VH, AH, JH), H, TB[k, 6]):
+                    W[6, k], W[8, k] = t + H, 0.0
 
 
 @njit(cache=True)
-def first_crossing(A: np.ndarray, ev: np.ndarray, PY: np.ndarray, PZ: np.ndarray,
-                   ginf: np.ndarray, qc: np.ndarray, t_start: float, t_end: float, h0: float,
-                   h_min: float, xtol: float) -> tuple[int, float, int]:
+def first_crossing(A: np.ndarray, TB: np.ndarray, W: np.ndarray, ST: np.ndarray,
+                   t_start: float, t_end: float, h0: float, h_min: float, xtol: float
+                   ) -> tuple[int, float, int]:
     """Earliest sign change of any event function in ``(t_start, t_end]``: (status, t, k).
 
     The grid (``h0``), the classification of each step and the subdivision are the
     reference's, and so is every value they use. Two shortcuts, both certified: a
     function whose screen (:func:`_eval_screen`) shows no zero over the next ``16 h0``
-    is not evaluated on the steps inside that window (the reference would find no sign
-    change there either); and the reference's check that every value of a chunk of 32
-    steps is finite is replaced by finite state bounds over the chunk (otherwise
-    NONFINITE, and the caller falls back).
+    is not evaluated on the steps inside that window (the reference finds no sign change
+    there either); and the reference's check that every value of a chunk of 32 steps is
+    finite is replaced by finite state bounds over the chunk (otherwise NONFINITE, and
+    the caller falls back). ``W`` (10 x K) and ``ST`` (7 x 128) are scratch.
     """
     if t_end <= t_start:
         return NONE, 0.0, -1
-    K = ev.shape[0]
+    K = TB.shape[0]
     n = max(1, math.ceil((t_end - t_start) / h0 - 1e-9))
-    step = (t_end - t_start) / n
+    step = h0  # flow._grid: t_i = t_start + i h0 (i < n), t_n = t_end
     H = 16.0 * h0
-    skip = np.full(K, -math.inf)
-    prev = np.zeros(K, dtype=np.bool_)
-    left = np.zeros(K, dtype=np.bool_)
-    need = np.zeros(K, dtype=np.bool_)
-    g0, dg0, M0 = np.empty(K), np.empty(K), np.empty(K)
-    g1, dg1, M1 = np.empty(K), np.empty(K), np.empty(K)
+    for k in range(K):
+        W[6, k], W[7, k] = -math.inf, 0.0
     t_prev = t_start
     for j in range(n + 1):
+        c = j & 1
+        p = 1 - c
         t = t_end if j == n else j * step + t_start
         tn = t
         if j < n:
             tn = t_end if j + 1 == n else (j + 1) * step + t_start
         if j % 32 == 0 and j < n:
             tc = t_end if j + 32 >= n else (j + 32) * step + t_start
-            C, S = _cs(A[4], A[3], t - A[0])
-            E, V, Ab, J = _bounds(A, t, tc - t, C, S)
+            E, V, Ab, J = _bounds(A, t, tc - t)
             if not math.isfinite(E * E + V * V + Ab * Ab + J * J):
                 return NONFINITE, t, -1
         for k in range(K):
-            left[k] = j < n and skip[k] < tn
-            need[k] = left[k] or prev[k]
-        _eval_screen(A, ev, PY, PZ, ginf, qc, t, tn - t, H, need, left, skip, g1, dg1, M1)
+            lk = 1.0 if (j < n and W[6, k] < tn) else 0.0
+            W[8, k] = lk
+            W[9, k] = 1.0 if (lk != 0.0 or W[7, k] != 0.0) else 0.0
+        _eval_screen(A, TB, W, c, t, tn - t, H)
         for k in range(K):
-            if need[k] and not math.isfinite(g1[k]):
+            if W[9, k] != 0.0 and not math.isfinite(W[c, k]):
                 return NONFINITE, t, k
         if j > 0:
             h = t - t_prev
             best_t, best_k = math.inf, -1
             for k in range(K):
-                if not prev[k]:
+                if W[7, k] == 0.0:
                     continue
-                fl, cl, un = _classify(g0[k], g1[k], dg0[k], M0[k], h)
+                fl, cl, un = _classify(W[p, k], W[c, k], W[2 + p, k], W[4 + p, k], h)
                 if fl or un:
-                    st, r = _first_root(A, ev, PY, PZ, ginf, qc, k, t_prev, t, cl, h_min,
-                                        xtol)
+                    st, r = _first_root(A, TB, ST, k, t_prev, t, cl, h_min, xtol)
                     if st == UNCERTAIN:
                         return UNCERTAIN, t_prev, k
                     if st == FOUND and r < best_t:
@@ -460,11 +440,8 @@ def first_crossing(A: np.ndarray, ev: np.ndarray, PY: np.ndarray, PZ: np.ndarray
             if best_k >= 0:
                 return FOUND, best_t, best_k
         for k in range(K):
-            prev[k] = left[k]
+            W[7, k] = W[8, k]
         t_prev = t
-        g0, g1 = g1, g0
-        dg0, dg1 = dg1, dg0
-        M0, M1 = M1, M0
     return NONE, 0.0, -1
 
 
@@ -528,8 +505,7 @@ def arc_clearance(A: np.ndarray, zx: float, zy: float, ta: float, tb: float, bes
                 best, best_t = db, b
             fl, cl, un = _classify(fa, fb, dfa, M, h)
             if cl:
-                r, ok = _brent(A, np.empty((0, 8)), np.empty((5, 0)), np.empty((5, 0)),
-                               np.empty(0), -1, zx, zy, a, b, xtol, 1e-15)
+                r, ok = _brent(A, np.empty((0, TB_COLS)), -1, zx, zy, a, b, xtol, 1e-15)
                 dr = _dist(A, zx, zy, r)
                 if dr < best:
                     best, best_t = dr, r

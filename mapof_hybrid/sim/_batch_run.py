@@ -36,11 +36,12 @@ from numba import njit
 from ._batch_flow import (
     FOUND,
     NONE,
+    TB_COLS,
     UNCERTAIN,
     arc_clearance,
     arc_state,
+    fill_table,
     first_crossing,
-    line_projections,
     make_arc,
 )
 
@@ -52,12 +53,14 @@ CORRECTED, LITERAL, MINIMAL = 0, 1, 2
 COROLLARY, THEOREM = 0, 1
 
 _TIME_TOL = 1e-12
+_RES_ULPS = 1024.0  # flow.RESOLUTION_ULPS
+_EPS = 2.220446049250313e-16
 _TWO_PI = 2.0 * math.pi
 EV_COLS = 9  # t, from, to, zone, obstacle, x, y, vx, vy
 #: why a run fell back to the reference
 WHY = ("", "cones of Eq. (9) degenerate", "start on a boundary", "crossing not certified",
        "non-finite event function", "dwell expiry did not switch", "too many crossings",
-       "non-finite state")
+       "non-finite state", "slow to leave a boundary")
 
 
 @njit(cache=True)
@@ -157,7 +160,7 @@ def _setup(zs: np.ndarray, ex: float, ey: float, r_m: float, r_d: float, goal_of
     Mo = zs.shape[0]
     geo = np.empty((Mo, 8))
     lit = np.zeros(Mo, dtype=np.bool_)
-    rows = np.zeros((7 * Mo + Mo * Mo + 1, 8))
+    rows = np.zeros((7 * Mo + Mo * Mo + 1, TB_COLS))
     owner = np.full(7 * Mo + Mo * Mo + 1, -1, dtype=np.int64)
     K = 0
     ok = True
@@ -250,6 +253,52 @@ def _grow(buf: np.ndarray, n: int) -> np.ndarray:
 
 
 @njit(cache=True)
+def _record(buf: np.ndarray, n: int, n0: int, t: float, zone: int, act: int
+            ) -> tuple[np.ndarray, int]:
+    """``exact._Book.zone``: a record at the same instant replaces the previous one; a
+    record is kept only if the zone or the active obstacle changed."""
+    if n > n0 and buf[n - 1, 0] == t:
+        n -= 1
+    if n == n0 or buf[n - 1, 1] != zone or buf[n - 1, 2] != act:
+        buf = _grow(buf, n)
+        buf[n, 0], buf[n, 1], buf[n, 2] = t, zone, act
+        n += 1
+    return buf, n
+
+
+@njit(cache=True)
+def _leave(A: np.ndarray, ev: np.ndarray, t: float, peek: float, scale: float) -> float:
+    """``flow.leaving_time`` in its usual case: ``t + peek``, when every zone boundary the
+    state is within ``2 delta`` of at ``t`` is at least ``2 delta`` away at ``t + peek``
+    (``delta = RESOLUTION_ULPS eps max(scale, |xi(t)|)``; the reference needs ``delta``:
+    the factor 2 keeps rounding from deciding). Otherwise -1: the reference waits
+    longer (a start at rest on a circle, a crossing slower than ``delta / peek``) and
+    decides."""
+    tp = t + peek
+    if not tp > t:
+        return -1.0
+    x0, y0, _, _ = arc_state(A, t)
+    x1, y1, _, _ = arc_state(A, tp)
+    delta = 2.0 * _RES_ULPS * _EPS * max(scale, max(abs(x0), abs(y0)))
+    for k in range(ev.shape[0]):
+        if ev[k, 5] != 0.0:
+            continue  # the target test is not a zone boundary
+        if _bdist(ev, k, x0, y0) < delta and _bdist(ev, k, x1, y1) < delta:
+            return -1.0
+    return tp
+
+
+@njit(cache=True)
+def _bdist(ev: np.ndarray, k: int, x: float, y: float) -> float:
+    """First-order distance ``|g| / |grad g|`` to zone boundary ``k`` (``leaving_time``)."""
+    dx, dy = x - ev[k, 1], y - ev[k, 2]
+    g = ev[k, 0] * (dx * dx + dy * dy) + (x * ev[k, 3] + y * ev[k, 4]) - ev[k, 6]
+    gx, gy = 2.0 * ev[k, 0] * dx + ev[k, 3], 2.0 * ev[k, 0] * dy + ev[k, 4]
+    gn = math.hypot(gx, gy)
+    return math.inf if gn == 0.0 else abs(g) / gn
+
+
+@njit(cache=True)
 def run_batch(xi0: np.ndarray, v0: np.ndarray, eta: np.ndarray, obs_off: np.ndarray,
               zetas: np.ndarray, gains: np.ndarray, dwell: np.ndarray, r_m: float, r_d: float,
               goal_offset: float, reading: int, rules: int, horizon: float, tol_pos: float,
@@ -279,6 +328,8 @@ def run_batch(xi0: np.ndarray, v0: np.ndarray, eta: np.ndarray, obs_off: np.ndar
         ev, owner, geo, lit, ok = _setup(zs, ex, ey, r_m, r_d, goal_offset, reading, tol_pos,
                                          tol_vel)
         K = ev.shape[0]
+        W = np.zeros((10, K))
+        ST = np.zeros((7, 128))
         e0 = ne
         st, t, crossings = FALLBACK, 0.0, 0
         w = 0 if ok else 1
@@ -300,43 +351,101 @@ def run_batch(xi0: np.ndarray, v0: np.ndarray, eta: np.ndarray, obs_off: np.ndar
             if ok and abs(gk) <= 1e-9 * max(1.0, abs(ev[k, 6])):
                 ok, w = False, 2
         best = np.full((zs.shape[0], 2), np.inf)
+        scale = max(1.0, max(abs(ex), abs(ey)))
+        for j in range(zs.shape[0]):
+            scale = max(scale, max(abs(zs[j, 0]), abs(zs[j, 1])) + r_d)
+        nz0 = nz
         if ok:
             zone, act = _zone(x, y, zs, geo, ex, ey, lit, reading, r_m, r_d)
             if record_zones:
-                zcbuf = _grow(zcbuf, nz)
-                zcbuf[nz, 0], zcbuf[nz, 1], zcbuf[nz, 2] = 0.0, zone, act
-                nz += 1
+                zcbuf, nz = _record(zcbuf, nz, nz0, 0.0, zone, act)
             mode, t_sw, from_rep = zone, (0.0 if dwell_from_start else -math.inf), False
             obs = act if mode != 1 else -1
             init[r, 0], init[r, 1] = mode, obs
             s, qx, qy = _flow(mode, obs, g4, ex, ey, zs, geo)
             A = make_arc(s, g4[2], qx, qy, 0.0, x, y, vx, vy)
-            PY, PZ, ginf, qc = line_projections(A, ev)
+            fill_table(A, ev)
             gt = ev[K - 1, 0] * ((x - ex) ** 2 + (y - ey) ** 2) \
                 + ev[K - 1, 5] * (vx * vx + vy * vy) - 1.0
+            t = 0.0
+            scan_from = _leave(A, ev, t, peek, scale)
             if gt < 0.0:
-                st, t = TARGET_AT_START, 0.0
-            scan_from = 0.0
-            while st == FALLBACK:
-                t_limit, timed = horizon, False
-                if zone != mode:
-                    te = _earliest(mode, t_sw, from_rep, zone, T1, T2, rules)
-                    if te < horizon:
-                        t_limit, timed = max(te, scan_from), True
-                cs, tc, kc = first_crossing(A, ev, PY, PZ, ginf, qc, scan_from, t_limit, h0,
-                                            h_min, xtol)
-                if cs != NONE and cs != FOUND:
-                    w = 3 if cs == UNCERTAIN else 4
-                    break  # uncertain or non-finite: the reference decides
-                if cs == NONE:
-                    t = t_limit
-                    if not timed:
-                        st = HORIZON
-                        break
-                    if not _allows(mode, t_sw, from_rep, zone, t, T1, T2, rules):
-                        w = 5
-                        break  # SimulationError in the reference
-                else:
+                st = TARGET_AT_START
+            elif scan_from < 0.0:
+                w = 8
+            else:  # the zone the flow enters from the start (exact._run)
+                px, py, _, _ = arc_state(A, scan_from)
+                zone, act = _zone(px, py, zs, geo, ex, ey, lit, reading, r_m, r_d)
+                if record_zones:
+                    zcbuf, nz = _record(zcbuf, nz, nz0, t, zone, act)
+                sw = _allows(mode, t_sw, from_rep, zone, t, T1, T2, rules)
+                while True:
+                    if sw:
+                        if t > 0.0:
+                            x, y, vx, vy = arc_state(A, t)
+                        if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(vx)
+                                and math.isfinite(vy)):
+                            w = 7
+                            break
+                        reason = -1
+                        while _allows(mode, t_sw, from_rep, zone, t, T1, T2, rules):
+                            old = mode
+                            from_rep = mode == 4
+                            mode, t_sw = zone, t
+                            evbuf = _grow(evbuf, ne)
+                            row = evbuf[ne]
+                            row[0], row[1], row[2], row[3], row[4] = t, old, mode, zone, act
+                            row[5], row[6], row[7], row[8] = x, y, vx, vy
+                            ne += 1
+                            n = ne - e0
+                            for j in range(zs.shape[0]):  # close the arc: clearance on it
+                                best[j, 0], best[j, 1] = arc_clearance(
+                                    A, zs[j, 0], zs[j, 1], A[0], t, best[j, 0], best[j, 1],
+                                    h0, h_min, 1e-13)
+                            obs = act if mode != 1 else -1
+                            s, qx, qy = _flow(mode, obs, g4, ex, ey, zs, geo)
+                            A = make_arc(s, g4[2], qx, qy, t, x, y, vx, vy)
+                            fill_table(A, ev)
+                            if n >= max_switches:
+                                reason = SWITCH_LIMIT
+                            elif (n >= zeno_switches
+                                  and t - evbuf[ne - zeno_switches, 0] < zeno_window):
+                                reason = ZENO
+                            if reason >= 0:
+                                break
+                            scan_from = _leave(A, ev, t, peek, scale)
+                            if scan_from < 0.0:
+                                w = 8
+                                break
+                            px, py, _, _ = arc_state(A, scan_from)
+                            zone, act = _zone(px, py, zs, geo, ex, ey, lit, reading, r_m, r_d)
+                            if record_zones:
+                                zcbuf, nz = _record(zcbuf, nz, nz0, t, zone, act)
+                        if reason >= 0:
+                            st = reason
+                            break
+                        if w != 0:
+                            break
+                    t_limit, timed = horizon, False
+                    if zone != mode:
+                        te = _earliest(mode, t_sw, from_rep, zone, T1, T2, rules)
+                        if te < horizon:
+                            t_limit, timed = max(te, scan_from), True
+                    cs, tc, kc = first_crossing(A, ev, W, ST, scan_from, t_limit, h0, h_min,
+                                                xtol)
+                    if cs != NONE and cs != FOUND:
+                        w = 3 if cs == UNCERTAIN else 4
+                        break  # uncertain or non-finite: the reference decides
+                    if cs == NONE:
+                        t = t_limit
+                        if not timed:
+                            st = HORIZON
+                            break
+                        sw = _allows(mode, t_sw, from_rep, zone, t, T1, T2, rules)
+                        if not sw:
+                            w = 5
+                            break  # SimulationError in the reference
+                        continue
                     t = tc
                     if kc == K - 1:
                         st = TARGET
@@ -345,57 +454,15 @@ def run_batch(xi0: np.ndarray, v0: np.ndarray, eta: np.ndarray, obs_off: np.ndar
                     if crossings > max_crossings:
                         w = 6
                         break
-                    px, py, _, _ = arc_state(A, t + peek)
-                    z2, a2 = _zone(px, py, zs, geo, ex, ey, lit, reading, r_m, r_d)
-                    if record_zones and (z2 != zone or a2 != act):
-                        zcbuf = _grow(zcbuf, nz)
-                        zcbuf[nz, 0], zcbuf[nz, 1], zcbuf[nz, 2] = t, z2, a2
-                        nz += 1
-                    zone, act = z2, a2
-                    if not _allows(mode, t_sw, from_rep, zone, t, T1, T2, rules):
-                        scan_from = t + peek
-                        continue
-                x, y, vx, vy = arc_state(A, t)
-                if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(vx)
-                        and math.isfinite(vy)):
-                    w = 7
-                    break
-                reason = -1
-                while _allows(mode, t_sw, from_rep, zone, t, T1, T2, rules):
-                    old = mode
-                    from_rep = mode == 4
-                    mode, t_sw = zone, t
-                    evbuf = _grow(evbuf, ne)
-                    row = evbuf[ne]
-                    row[0], row[1], row[2], row[3], row[4] = t, old, mode, zone, act
-                    row[5], row[6], row[7], row[8] = x, y, vx, vy
-                    ne += 1
-                    n = ne - e0
-                    for j in range(zs.shape[0]):  # close the arc: clearance on it
-                        best[j, 0], best[j, 1] = arc_clearance(
-                            A, zs[j, 0], zs[j, 1], A[0], t, best[j, 0], best[j, 1], h0,
-                            h_min, 1e-13)
-                    obs = act if mode != 1 else -1
-                    s, qx, qy = _flow(mode, obs, g4, ex, ey, zs, geo)
-                    A = make_arc(s, g4[2], qx, qy, t, x, y, vx, vy)
-                    PY, PZ, ginf, qc = line_projections(A, ev)
-                    if n >= max_switches:
-                        reason = SWITCH_LIMIT
-                    elif n >= zeno_switches and t - evbuf[ne - zeno_switches, 0] < zeno_window:
-                        reason = ZENO
-                    if reason >= 0:
+                    scan_from = _leave(A, ev, t, peek, scale)
+                    if scan_from < 0.0:
+                        w = 8
                         break
-                    px, py, _, _ = arc_state(A, t + peek)
-                    z2, a2 = _zone(px, py, zs, geo, ex, ey, lit, reading, r_m, r_d)
-                    if record_zones and (z2 != zone or a2 != act):
-                        zcbuf = _grow(zcbuf, nz)
-                        zcbuf[nz, 0], zcbuf[nz, 1], zcbuf[nz, 2] = t, z2, a2
-                        nz += 1
-                    zone, act = z2, a2
-                if reason >= 0:
-                    st = reason
-                    break
-                scan_from = t + peek
+                    px, py, _, _ = arc_state(A, scan_from)
+                    zone, act = _zone(px, py, zs, geo, ex, ey, lit, reading, r_m, r_d)
+                    if record_zones:
+                        zcbuf, nz = _record(zcbuf, nz, nz0, t, zone, act)
+                    sw = _allows(mode, t_sw, from_rep, zone, t, T1, T2, rules)
             if st != FALLBACK:
                 for j in range(zs.shape[0]):
                     best[j, 0], best[j, 1] = arc_clearance(

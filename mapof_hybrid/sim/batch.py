@@ -16,11 +16,14 @@ reference would, it does not guess: the run is handed to the reference simulator
 (``BatchResult.fallback = True``): a crossing it cannot certify (a graze the reference
 decides by fiat below ``h_min``), a start within rounding of a boundary, degenerate cones
 of Eq. (9), a non-finite state, a dwell expiry that does not switch, more than 100 000
-crossings, and every run with ``method="solve_ivp"``.
+crossings, a boundary the state leaves too slowly to be read at ``t + peek``
+(:func:`mapof_hybrid.sim.flow.leaving_time`), and every run with ``method="solve_ivp"`` or
+a :class:`~mapof_hybrid.model.partition.Partition`.
 
 Clearance: ``min_t ||xi(t) - zeta_j||`` per obstacle over ``[0, t_end]``, exactly on each
 arc: the zeros of ``(xi - zeta) . xi'`` located by certified bracketing and Brent (no
-sampling), also for the runs handed to the reference (on its segments).
+sampling; cross-checked against :func:`mapof_hybrid.sim.clearance.trajectory_clearance`,
+which gives the clearance of the runs handed to the reference).
 
 Units: m, s.
 
@@ -31,17 +34,17 @@ Archila, Vande Wouwer, Schiffer, Eq. (2)-(13), (16)-(19).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import ParameterError
-from ..model.geometry import Reading, Zone, _reading
+from ..model.geometry import Reading, Zone, as_reading
 from ..model.params import DwellTimes, Gains, Geometry, Mode, Scenario, check_scenario
+from ..model.partition import Partition
 from ..model.supervisor import Rules, _rules
-from .exact import _check_positive, simulate
+from .exact import _check_option, _check_positive, simulate
 from .flow import Arc, ModeFlow
 from .trajectory import HybridTrajectory, Segment, SwitchEvent, Termination
 
@@ -101,23 +104,14 @@ def _per_run(name: str, value: object, kind: type, n: int) -> list:
 
 
 def _clearance_of(tr: HybridTrajectory) -> tuple[float, ...]:
-    """Exact clearance on the segments of a reference trajectory (closed-form arcs)."""
-    from ._batch_flow import arc_clearance, make_arc
+    """Clearance of a reference trajectory: exact on closed-form arcs
+    (:func:`~mapof_hybrid.sim.clearance.trajectory_clearance`); ``method="solve_ivp"``
+    has no closed form to bracket on, and gets its sampled ``min_distance``."""
+    from .clearance import trajectory_clearance
 
-    out = []
-    for zx, zy in tr.scenario.obstacles:
-        best, best_t = math.inf, 0.0
-        for s in tr.segments:
-            a = s.evaluator
-            if not isinstance(a, Arc):  # method="solve_ivp": no closed form to bracket on
-                return tuple(d for d, _ in tr.min_distance)
-            f = a.flow
-            A = make_arc(f.s, f.k_d, float(f.q[0]), float(f.q[1]), a.t0, float(a.xi0[0]),
-                         float(a.xi0[1]), float(a.v0[0]), float(a.v0[1]))
-            best, best_t = arc_clearance(A, zx, zy, s.t0, s.t1, best, best_t, _H0, _H_MIN,
-                                         _XTOL)
-        out.append(best)
-    return tuple(out)
+    if any(not isinstance(s.evaluator, Arc) for s in tr.segments):
+        return tuple(d for d, _ in tr.min_distance)
+    return tuple(trajectory_clearance(tr).per_obstacle)
 
 
 def _from_reference(tr: HybridTrajectory, full: bool) -> BatchResult:
@@ -175,7 +169,7 @@ def simulate_batch(
     dwell: DwellTimes | Sequence[DwellTimes],
     *,
     full: bool = False,
-    reading: Reading | str = Reading.CORRECTED,
+    reading: Reading | Partition | str = Reading.CORRECTED,
     rules: Rules | str = Rules.COROLLARY,
     horizon: float = 60.0,
     method: str = "exact",
@@ -203,8 +197,9 @@ def simulate_batch(
         Also return each run's :class:`HybridTrajectory` (``BatchResult.trajectory``).
     reading, rules, horizon, method, tol_pos, tol_vel, dwell_from_start, zeno_switches,
     zeno_window, max_switches, allow_close_obstacles, peek, rtol
-        As in :func:`mapof_hybrid.sim.exact.simulate`. ``method="solve_ivp"`` hands every
-        run to the reference.
+        As in :func:`mapof_hybrid.sim.exact.simulate`. ``method="solve_ivp"`` and a
+        :class:`~mapof_hybrid.model.partition.Partition` as ``reading`` hand every run to
+        the reference.
 
     Returns
     -------
@@ -225,14 +220,14 @@ def simulate_batch(
     >>> [r.termination.value for r in rs], [r.fallback for r in rs]
     (['target_reached', 'target_reached'], [False, False])
     """
-    rd, rl = _reading(reading), _rules(rules)
+    rd, rl = as_reading(reading), _rules(rules)
     if method not in ("exact", "solve_ivp"):
         raise ParameterError(f"method must be 'exact' or 'solve_ivp', got {method!r}")
-    horizon = _check_positive("horizon", horizon)
-    tol_pos = _check_positive("tol_pos", tol_pos)
-    tol_vel = _check_positive("tol_vel", tol_vel)
-    peek = _check_positive("peek", peek)
-    rtol = _check_positive("rtol", rtol)
+    horizon = _check_option("horizon", horizon)
+    tol_pos = _check_option("tol_pos", tol_pos)
+    tol_vel = _check_option("tol_vel", tol_vel)
+    peek = _check_option("peek", peek)
+    rtol = _check_option("rtol", rtol)
     zeno_window = _check_positive("zeno_window", zeno_window)
     for name, val in (("zeno_switches", zeno_switches), ("max_switches", max_switches)):
         if not isinstance(val, int | np.integer) or val < 2:
@@ -255,7 +250,7 @@ def simulate_batch(
                 peek=peek, rtol=rtol)
     if n == 0:
         return []
-    if method != "exact":
+    if method != "exact" or not isinstance(rd, Reading):  # solve_ivp, or a Partition
         return [_from_reference(simulate(sc, g, geometry, d, **opts), full)  # type: ignore[arg-type]
                 for sc, g, d in zip(scs, gl, dl, strict=True)]
     from ._batch_run import EV_COLS, FALLBACK, run_batch
