@@ -13,12 +13,16 @@ One compiled loop over the scenarios of a batch, each run the same hybrid system
   ``r_d``, Eq. 10 tested 4, 3, 2, 1 with the two ``Gamma`` cones of Eq. 9);
 * the dwell supervisor (:func:`~mapof_hybrid.model.supervisor.step`, Eq. 11, rules
   THEOREM / COROLLARY, the ``1e-12`` relative dwell tolerance);
-* the loop of ``exact._run``: time events at dwell expiries, the zone ``peek`` after a
-  crossing, cascades of switches at one instant, Zeno and switch limits.
+* the loop of ``exact._run``: time events at dwell expiries, the zone the flow enters
+  at the start, after a crossing and after each switch read at
+  :func:`mapof_hybrid.sim.flow.leaving_time` (``t + peek``, or later if the state
+  leaves the boundary too slowly), cascades of switches at one instant, Zeno and
+  switch limits, zone records at one instant replacing each other.
 
 A run this kernel cannot decide exactly as the reference would (a graze, a start on a
 boundary, parallel cone rays, a non-finite state, an expiry that does not switch, too
-many crossings) stops with status ``FALLBACK`` and the caller reruns it with the
+many crossings, a leaving-time distance within 1 % of its threshold) stops with status
+``FALLBACK`` and the caller reruns it with the
 reference. Tests: ``tests/sim/test_batch.py`` (agreement with the reference).
 
 References
@@ -60,7 +64,7 @@ EV_COLS = 9  # t, from, to, zone, obstacle, x, y, vx, vy
 #: why a run fell back to the reference
 WHY = ("", "cones of Eq. (9) degenerate", "start on a boundary", "crossing not certified",
        "non-finite event function", "dwell expiry did not switch", "too many crossings",
-       "non-finite state", "slow to leave a boundary")
+       "non-finite state", "leaving time within rounding of its threshold")
 
 
 @njit(cache=True)
@@ -268,24 +272,61 @@ def _record(buf: np.ndarray, n: int, n0: int, t: float, zone: int, act: int
 
 @njit(cache=True)
 def _leave(A: np.ndarray, ev: np.ndarray, t: float, peek: float, scale: float) -> float:
-    """``flow.leaving_time`` in its usual case: ``t + peek``, when every zone boundary the
-    state is within ``2 delta`` of at ``t`` is at least ``2 delta`` away at ``t + peek``
-    (``delta = RESOLUTION_ULPS eps max(scale, |xi(t)|)``; the reference needs ``delta``:
-    the factor 2 keeps rounding from deciding). Otherwise -1: the reference waits
-    longer (a start at rest on a circle, a crossing slower than ``delta / peek``) and
-    decides."""
-    tp = t + peek
-    if not tp > t:
-        return -1.0
+    """``flow.leaving_time(arc, funcs, t, peek, scale=scale)`` (``h_max = 1e-3``): when to
+    read the zone the arc enters at ``t``; -1 if a distance lies within 1 % of the
+    threshold ``delta`` (rounding could decide it differently from the reference)."""
+    h_max = 1e-3
     x0, y0, _, _ = arc_state(A, t)
-    x1, y1, _, _ = arc_state(A, tp)
-    delta = 2.0 * _RES_ULPS * _EPS * max(scale, max(abs(x0), abs(y0)))
-    for k in range(ev.shape[0]):
+    delta = _RES_ULPS * _EPS * max(scale, max(abs(x0), abs(y0)))
+    K = ev.shape[0]
+    on = np.zeros(K, dtype=np.bool_)
+    any_on = False
+    for k in range(K):
         if ev[k, 5] != 0.0:
             continue  # the target test is not a zone boundary
-        if _bdist(ev, k, x0, y0) < delta and _bdist(ev, k, x1, y1) < delta:
+        d0 = _bdist(ev, k, x0, y0)
+        if abs(d0 - delta) <= 1e-2 * delta:
             return -1.0
-    return tp
+        if d0 < delta:
+            on[k], any_on = True, True
+    tp = t + peek
+    if tp > t:
+        if not any_on:
+            return tp
+        x1, y1, _, _ = arc_state(A, tp)
+        off = True
+        for k in range(K):
+            if on[k]:
+                d1 = _bdist(ev, k, x1, y1)
+                if abs(d1 - delta) <= 1e-2 * delta:
+                    return -1.0
+                if d1 < delta:
+                    off = False
+        if off:
+            return tp  # the usual case: resolved at once
+    n_grid = max(1, math.ceil(math.log2(max(h_max / peek, 1.0)))) + 1
+    hm = max(h_max, peek)
+    first = 0
+    for k in range(K):
+        if not on[k]:
+            continue
+        idx = 0
+        for i in range(n_grid):
+            ti = t + min(peek * 2.0**i, hm)
+            xi, yi, _, _ = arc_state(A, ti)
+            di = _bdist(ev, k, xi, yi)
+            if abs(di - delta) <= 1e-2 * delta:
+                return -1.0
+            if di >= delta:
+                idx = i
+                break
+        first = max(first, idx)
+    for i in range(n_grid):  # never return t itself
+        if t + min(peek * 2.0**i, hm) > t:
+            first = max(first, i)
+            break
+    out = t + min(peek * 2.0**first, hm)
+    return out if out > t else np.nextafter(t, math.inf)
 
 
 @njit(cache=True)

@@ -16,8 +16,8 @@ reference would, it does not guess: the run is handed to the reference simulator
 (``BatchResult.fallback = True``): a crossing it cannot certify (a graze the reference
 decides by fiat below ``h_min``), a start within rounding of a boundary, degenerate cones
 of Eq. (9), a non-finite state, a dwell expiry that does not switch, more than 100 000
-crossings, a boundary the state leaves too slowly to be read at ``t + peek``
-(:func:`mapof_hybrid.sim.flow.leaving_time`), and every run with ``method="solve_ivp"`` or
+crossings, a distance to a boundary within rounding of the threshold of
+:func:`mapof_hybrid.sim.flow.leaving_time`, and every run with ``method="solve_ivp"`` or
 a :class:`~mapof_hybrid.model.partition.Partition`.
 
 Clearance: ``min_t ||xi(t) - zeta_j||`` per obstacle over ``[0, t_end]``, exactly on each
