@@ -25,6 +25,11 @@ many crossings, a leaving-time distance within 1 % of its threshold) stops with 
 ``FALLBACK`` and the caller reruns it with the
 reference. Tests: ``tests/sim/test_batch.py`` (agreement with the reference).
 
+Caching: numba stores each compiled function beside its source (``cache=True``) and
+checks only that file's time stamp. ``run_batch`` here inlines the kernels of
+:mod:`~mapof_hybrid.sim._batch_flow`; after editing that file alone, delete
+``mapof_hybrid/sim/__pycache__/_batch_*.nb*`` so that this module is recompiled too.
+
 References
 ----------
 Archila, Vande Wouwer, Schiffer, Eq. (2)-(11), (13), (16)-(19).

@@ -20,6 +20,11 @@ crossings, a distance to a boundary within rounding of the threshold of
 :func:`mapof_hybrid.sim.flow.leaving_time`, and every run with ``method="solve_ivp"`` or
 a :class:`~mapof_hybrid.model.partition.Partition`.
 
+Cost: the first call of a fresh installation compiles the kernel (about 40 s of CPU on
+the project's machine); numba caches it next to the sources, and later processes load it
+in 1-2 s. Warm, on random Scenario-2-like layouts, it runs about 60x the runs per second
+of the loop over ``simulate`` (``benchmarks/bench_batch.py``).
+
 Clearance: ``min_t ||xi(t) - zeta_j||`` per obstacle over ``[0, t_end]``, exactly on each
 arc: the zeros of ``(xi - zeta) . xi'`` located by certified bracketing and Brent (no
 sampling; cross-checked against :func:`mapof_hybrid.sim.clearance.trajectory_clearance`,
@@ -253,7 +258,7 @@ def simulate_batch(
     if method != "exact" or not isinstance(rd, Reading):  # solve_ivp, or a Partition
         return [_from_reference(simulate(sc, g, geometry, d, **opts), full)  # type: ignore[arg-type]
                 for sc, g, d in zip(scs, gl, dl, strict=True)]
-    from ._batch_run import EV_COLS, FALLBACK, run_batch
+    from ._batch_run import FALLBACK, run_batch
 
     counts = [len(sc.obstacles) for sc in scs]
     obs_off = np.zeros(n + 1, dtype=np.int64)
@@ -265,12 +270,11 @@ def simulate_batch(
     G = np.array([(g.k_eta, g.k_zeta, g.k_d, g.k_g) for g in gl], dtype=float)
     D = np.array([(d.T_D1, d.T_D2) for d in dl], dtype=float)
     code = {Reading.CORRECTED: 0, Reading.LITERAL: 1, Reading.MINIMAL: 2}[rd]
-    (status, why, t_end, ncross, init, ev_off, evbuf, zc_off, zcbuf, clear) = run_batch(
+    (status, _why, t_end, ncross, init, ev_off, evbuf, zc_off, zcbuf, clear) = run_batch(
         xi0, v0, eta, obs_off, zetas, G, D, geometry.r_m, geometry.r_d, geometry.goal_offset,
         code, 0 if rl is Rules.COROLLARY else 1, horizon, tol_pos, tol_vel,
         bool(dwell_from_start), int(zeno_switches), zeno_window, int(max_switches), peek,
         _MAX_CROSSINGS, bool(full), _H0, _H_MIN, _XTOL)
-    assert evbuf.shape[1] == EV_COLS
     out: list[BatchResult] = []
     evlist = evbuf.tolist()
     clist = clear[:, 0].tolist()
