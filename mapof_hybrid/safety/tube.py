@@ -394,28 +394,31 @@ def _window(
             and np.all(ctx.margins_ok(eva, ra, e.k, hold_a))):
         return None, f"another boundary is near the event at t = {t:.4f} s"
     if e.k >= 0:
-        why = _bracket(ctx, e, w, arc_b, t_ref, rho_ref, nu_ref)
+        why, g1 = _bracket(ctx, e, w, arc_b, t_ref, rho_ref, nu_ref)
         if why:
             return None, why
-        # the start's own g_k (whatever mode it is in) is strictly monotone over the
-        # window, so it crosses once and does not come back before t + w
+        # after its own crossing at t + tau the start has |g_k'| >= g1 (the bracket's
+        # slope, before any mode change) and |g_k''| <= M_y in any mode, so g_k keeps
+        # the new sign for 2 g1 / M_y > 2 w: no way back before t + w
         k = e.k
-        d = np.concatenate([evb["dg"][:, k], eva["dg"][:, k]])
-        if not (np.all(d > 0) or np.all(d < 0)):
-            return None, f"crossing at t = {t:.4f} s is not transversal over its window"
-        slope = math.inf
-        for ev in (evb, eva):
-            ad = np.abs(ev["dg"][:, k])
-            piece = 0.5 * (ad[:-1] + ad[1:]) - ev["M"][:, k] * ev["h"] / 2
-            slope = min(slope, float(np.min(piece)))
+        fl = (arc_b.flow, arc_a.flow)
+        Xmax = [max(float(np.max(np.hypot(*(ev["xi"] - f.q).T))) for ev in (evb, eva))
+                + V * w / min(nb, na) + rho for f in fl]
+        Ay = max(abs(f.s) * X + f.k_d * (V + eps) for f, X in zip(fl, Xmax, strict=True))
         if ctx.circle[k]:
             Rc = max(float(np.max(np.hypot(*(ev["xi"] - ctx.funcs.c[k]).T)))
-                     for ev in (evb, eva)) + V * w / min(nb, na)
-            dprime = 2.0 * (rho * (V + eps) + Rc * eps)
+                     for ev in (evb, eva)) + V * w / min(nb, na) + rho
+            My = 2.0 * ((V + eps) ** 2 + Rc * Ay)
         else:
-            dprime = eps
-        if slope <= dprime * _REL + _ABS:
-            return None, f"crossing at t = {t:.4f} s: slope too small after the switch"
+            # a line obeys the mode's own equation: n . xi'' = -s (g + c - n . q) - k_d g'
+            hw = w / min(nb, na)
+            gmax = max(float(np.max(np.abs(ev["g"][:, k]))) for ev in (evb, eva)) + V * hw
+            dgmax = max(float(np.max(np.abs(ev["dg"][:, k]))) for ev in (evb, eva)) + A * hw
+            off = [abs(float(ctx.funcs.k[k] - ctx.funcs.n[k] @ f.q)) for f in fl]
+            My = max(abs(f.s) * (gmax + rho + o) + f.k_d * (dgmax + eps)
+                     for f, o in zip(fl, off, strict=True))
+        if w * My * _REL >= g1:
+            return None, f"crossing at t = {t:.4f} s: a start could cross back after the switch"
         if last_switch is not None:
             tk, wk = last_switch
             dw = ctx.tr.dwell
@@ -428,7 +431,7 @@ def _window(
 
 def _bracket(
     ctx: _Ctx, e: Event, w: float, arc: Arc, t_ref: float, rho_ref: float, nu_ref: float,
-) -> str:
+) -> tuple[str, float]:
     """Every start crosses ``g_k`` exactly once within ``w`` of the centre's crossing.
 
     Up to its own crossing a start follows the mode before the event, so its run is
@@ -449,14 +452,14 @@ def _bracket(
     eps_sup = float(np.max(eps[:-1] * np.exp(mu * h))) * _REL
     g = ev["g"][:, k]
     if (g[0] >= 0) == (g[-1] >= 0):
-        return f"crossing at t = {t:.4f} s not bracketed by its window"
+        return f"crossing at t = {t:.4f} s not bracketed by its window", 0.0
     for gv, r in ((g[0], pos[0]), (g[-1], pos[-1])):
         thr = float(ctx.threshold(np.array([r]), np.full((1, len(ctx.funcs)), gv >= 0))[0, k])
         if abs(gv) <= thr:
-            return f"crossing at t = {t:.4f} s: window too narrow"
+            return f"crossing at t = {t:.4f} s: window too narrow", 0.0
     d = ev["dg"][:, k]
     if not (np.all(d > 0) or np.all(d < 0)):
-        return f"crossing at t = {t:.4f} s is not transversal over its window"
+        return f"crossing at t = {t:.4f} s is not transversal over its window", 0.0
     ad = np.abs(d)
     slope = float(np.min(0.5 * (ad[:-1] + ad[1:]) - ev["M"][:, k] * h / 2))
     if ctx.circle[k]:
@@ -466,8 +469,8 @@ def _bracket(
     else:
         dprime = eps_sup
     if slope <= dprime * _REL + _ABS:
-        return f"crossing at t = {t:.4f} s: slope too small for the deviation"
-    return ""
+        return f"crossing at t = {t:.4f} s: slope too small for the deviation", 0.0
+    return "", slope - dprime * _REL - _ABS
 
 
 def _skippable(ctx: _Ctx, e: Event, arc: Arc, hold_until: float) -> bool:
