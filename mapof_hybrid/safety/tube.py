@@ -19,11 +19,13 @@ this is checked on every step with the chord bound ``min(g(a), g(b)) - M h^2 / 8
 the curvature bound ``M`` of :meth:`EventFunctions.curvature_bound` (no sampling).
 
 * At each crossing ``t_c`` of a function ``g_k`` by the centre a window
-  ``[t_c - w, t_c + w]`` is certified: ``g_k`` of every start has opposite signs at its
-  ends (margins with the window's ``rho``) and is monotone in it (``|g_k'|`` of the
-  centre exceeds the bound on its deviation), every other function keeps a margin. So
-  every start crosses ``g_k`` exactly once, at ``t_c + tau``, ``|tau| <= w``, and sees
-  the same zone sequence.
+  ``[t_c - w, t_c + w]`` is certified: along the continuation of the centre's mode,
+  ``g_k`` of every start has opposite signs at the ends (margins) and is monotone
+  (``|g_k'|`` of the centre exceeds the bound on its deviation), so every start crosses
+  at ``t_c + tau``, ``|tau| <= w``; after its crossing its slope is at least that margin
+  ``g_1`` and ``|g_k''| <= M_y`` in any mode, so it cannot come back while
+  ``2 w < 2 g_1 / M_y``; every other function keeps a margin. So every start sees the
+  same zone sequence.
 * A switch there (or a dwell expiry ``t_k + T_D``, which moves with the start's own
   switch at ``t_k``: same ``tau``) puts the start and the centre in different modes for
   ``|tau| <= w``: ``z' = A_{sigma_x} z + m`` with ``|m| <= Delta_f`` (the jump of the

@@ -137,3 +137,18 @@ def test_bad_input():
         certify_start_set(S1, G, GEO, DW, (0.0, 1.0, 0.0, 1.0), (0.0, 1.0, 0.0))
     with pytest.raises(ParameterError, match="radius"):
         certify_start_set(S1, G, GEO, DW, (0.0, 1.0, 0.0, 1.0), radius=-1.0)
+
+
+def test_falsifier_restricted_to_a_proved_box_never_beats_the_bound():
+    from mapof_hybrid.safety.falsify import falsify
+    from mapof_hybrid.safety.space import space_from_dict
+
+    box = (-5.02, -4.98, 1.98, 2.02)
+    cert = certify_start_set(S1, G, GEO, DW, box)
+    assert cert.verdict == "proved"
+    lb = cert.clearance_lower_bound
+    space = space_from_dict({"start": [[box[0], box[1]], [box[2], box[3]]],
+                             "target": list(S1.target), "obstacles": [list(S1.obstacles[0])]})
+    for optimizer in ("random", "de"):
+        res = falsify(space, optimizer=optimizer, budget=30, seed=3, radius=lb)
+        assert res.evaluations > 0 and min(res.history) >= 0.0  # clearance >= bound
