@@ -152,3 +152,13 @@ def test_falsifier_restricted_to_a_proved_box_never_beats_the_bound():
     for optimizer in ("random", "de"):
         res = falsify(space, optimizer=optimizer, budget=30, seed=3, radius=lb)
         assert res.evaluations > 0 and min(res.history) >= 0.0  # clearance >= bound
+
+
+def test_box_around_a_falsifier_counterexample_is_violated():
+    # found by falsify(preset_space("scenario2"), optimizer="cmaes", budget=60, seed=0):
+    # clearance 2.8 mm from obstacle 1 (docs/safety.md)
+    start = (-5.389856097177919, 0.7834996615895875)
+    box = (start[0] - 0.05, start[0] + 0.05, start[1] - 0.05, start[1] + 0.05)
+    cert = certify_start_set(paper.SCENARIO_2, G, GEO, DW, box, max_boxes=4)
+    assert cert.verdict == "violated"
+    assert _clearance(paper.SCENARIO_2, cert.counterexample.start) < 0.01
