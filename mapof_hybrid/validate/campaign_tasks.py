@@ -100,7 +100,8 @@ def run_campaign_task(task: dict[str, Any]) -> dict[str, Any]:
         _CONTEXT_CACHE.clear()
     rep = _run_cases(cases, geometry=paper.GEOMETRY, dwell=paper.DWELL, T_t=task["T_t"],
                      horizon=task["horizon"], use_certificates=task["use_certificates"],
-                     time_limit=task["time_limit"], cache=_CONTEXT_CACHE)
+                     time_limit=task["time_limit"], cache=_CONTEXT_CACHE,
+                     batch=bool(task.get("batch", True)))
     return _chunk_result(rep, len(cases))
 
 

@@ -410,8 +410,23 @@ def _run_cases(
     cases: Sequence[tuple[str, Scenario, Gains, dict[str, Any]]], *, geometry: Geometry,
     dwell: DwellTimes, T_t: float, horizon: float, use_certificates: bool,
     time_limit: float | None, cache: dict[Gains, Any] | None = None,
+    batch: bool = False,
 ) -> CampaignReport:
+    """Simulate and check ``cases``; with ``batch`` the runs are simulated together by
+    :func:`~mapof_hybrid.sim.batch.simulate_batch` (same trajectories; a run it cannot
+    decide is simulated by the reference inside it), else one by one under ``time_limit``."""
     from ..sim.exact import simulate
+
+    pre: list[Any] = [None] * len(cases)
+    if batch and cases:
+        from ..sim.batch import simulate_batch
+
+        try:
+            res = simulate_batch([c[1] for c in cases], [c[2] for c in cases], geometry,
+                                 dwell, horizon=horizon, full=True)
+            pre = [r.trajectory for r in res]
+        except SimulationError:
+            pre = [None] * len(cases)  # one run failed: redo them one by one below
 
     reports: list[RunReport] = []
     checks: list[Check] = []
@@ -419,16 +434,18 @@ def _run_cases(
     # certificates per gain set; a caller may pass a longer-lived cache
     cache = {} if cache is None else cache
     notes: list[str] = []
-    for rname, sc, gains, extra in cases:
+    for k, (rname, sc, gains, extra) in enumerate(cases):
         consts, certs, cnotes = _context(gains, geometry, dwell, T_t, use_certificates, cache)
         notes += [f"{rname}: {n}" for n in cnotes]
-        tr: Any = None
-        try:
-            with _time_limit(time_limit):
-                tr = simulate(sc, gains, geometry, dwell, horizon=horizon)
-            msg = tr.message
-        except (SimulationError, _Timeout) as exc:
-            msg = str(exc)
+        tr: Any = pre[k]
+        msg = "" if tr is None else tr.message
+        if tr is None:
+            try:
+                with _time_limit(time_limit):
+                    tr = simulate(sc, gains, geometry, dwell, horizon=horizon)
+                msg = tr.message
+            except (SimulationError, _Timeout) as exc:
+                msg = str(exc)
         if tr is None or tr.termination.value == "error":
             checks.append(Check("simulation", rname, False, -math.inf, msg))
             viol.append(scenario_record(sc, gains, dwell, geometry, run=rname,

@@ -31,7 +31,7 @@ def test_chunks_merge_to_the_summary_of_one_sequential_pass():
             gi = int(rng.integers(0, 3))
             cases.append((sc.name, sc, paper.GAINS.__class__(**t["gains"][gi]), {}))
     one = _run_cases(cases, geometry=paper.GEOMETRY, dwell=paper.DWELL, T_t=0.5,
-                     horizon=20.0, use_certificates=False, time_limit=10.0)
+                     horizon=20.0, use_certificates=False, time_limit=10.0, batch=True)
     want = json.loads(json.dumps(summarize(one.checks)))
     assert merged.summary == want
     assert merged.runs == 5 and merged.validated == len(one.reports)
@@ -74,3 +74,18 @@ def test_cli_validate_random_on_two_workers_resumes(tmp_path, capsys):
     assert rec["runs"] == 3 and rec["chunk_runs"] == 2 and "summary" in rec
     bad = ["validate", "random", "--runs", "2", "--scheduler", "tcp://x:1", "--dask"]
     assert main(bad) == 2 and "not both" in capsys.readouterr().err
+
+
+def test_batch_simulation_gives_the_checks_of_one_by_one_runs():
+    """simulate_batch (a second engine) against the reference loop: same checks per run."""
+    rng = np.random.default_rng(7)
+    cases = [(f"r{i}", random_scenario(rng, paper.GEOMETRY, name=f"r{i}"), paper.GAINS, {})
+             for i in range(12)]
+    kw = dict(geometry=paper.GEOMETRY, dwell=paper.DWELL, T_t=paper.T_T, horizon=40.0,
+              use_certificates=False, time_limit=None)
+    ref = _run_cases(cases, batch=False, **kw)
+    bat = _run_cases(cases, batch=True, **kw)
+    assert [(c.id, c.run, c.holds) for c in ref.checks] == [
+        (c.id, c.run, c.holds) for c in bat.checks]
+    for a, b in zip(ref.checks, bat.checks, strict=True):
+        assert b.margin == pytest.approx(a.margin, rel=1e-6, abs=1e-6)
