@@ -77,6 +77,10 @@ class DwellComparison:
 #: ``e^{a + alpha^+ T_t}``; beyond ~709 it overflows, and the margin leaves room for ``a``.
 _MAX_EXPONENT = 600.0
 
+#: Shortest time accepted for T_t and T_D1, s: the bisections work to 1e-4..1e-3 s, and
+#: far shorter times only make exact arithmetic on ``1 / T`` overflow floating point.
+_MIN_TIME = 1e-9
+
 
 def _time(name: str, value: float) -> float:
     if isinstance(value, str | bytes | bool):
@@ -87,6 +91,9 @@ def _time(name: str, value: float) -> float:
         raise ParameterError(f"{name} must be a time in s, got {value!r}") from None
     if not (math.isfinite(v) and v > 0.0):
         raise ParameterError(f"{name} must be a finite time > 0 s, got {value!r}")
+    if v < _MIN_TIME:
+        raise ParameterError(f"{name} = {value!r} s is below the supported {_MIN_TIME:g} s "
+                             "(the certificates resolve times to about 1e-4 s)")
     return v
 
 
