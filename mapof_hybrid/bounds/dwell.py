@@ -535,6 +535,13 @@ def radial_speed_for_min_distance(gains: Gains, r_m: float, mu: float) -> float:
     if m >= r:
         raise ParameterError(f"mu must satisfy 0 < mu < r_m, got mu={m!r}, r_m={r!r}")
     vc = critical_speed(gains, r)
+    # the root is searched below (1 - 1e-12) vc, where the passage still keeps z_floor
+    z_floor = mode4_passage(gains, r, vc * (1 - 1e-12)).min_distance
+    if m <= z_floor:
+        raise ParameterError(
+            f"mu = {m!r} m is below the smallest clearance resolvable for these gains "
+            f"({z_floor:.3g} m, entry at (1 - 1e-12) x the stable-manifold speed)"
+        )
     return float(brentq(lambda v: mode4_passage(gains, r, v).min_distance - m,
                         1e-9 * vc, vc * (1 - 1e-12), xtol=1e-13, rtol=1e-15))
 

@@ -150,3 +150,10 @@ def test_bad_input():
         passage_from_state(G, GEO, [0.0, 0.0], [1.0, 0.0], [6.0, 0.0])
     with pytest.raises(ParameterError, match="into"):
         passage_from_state(G, GEO, [3.0, 0.0], [-1.0, 0.0], [6.0, 0.0])
+
+
+def test_unresolvable_radius_is_a_named_error():
+    with pytest.raises(ParameterError, match="resolvable"):
+        safety_limits(G, GEO, 5e-324)
+    with pytest.raises(ParameterError, match="resolvable"):
+        head_on_safe_distance(G, GEO, 1e-10)
