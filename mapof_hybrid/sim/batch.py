@@ -255,7 +255,8 @@ def simulate_batch(
                 peek=peek, rtol=rtol)
     if n == 0:
         return []
-    if method != "exact" or not isinstance(rd, Reading):  # solve_ivp, or a Partition
+    # solve_ivp, a Partition, or the PROMPT rule (the kernel codes THEOREM/COROLLARY only)
+    if method != "exact" or not isinstance(rd, Reading) or rl is Rules.PROMPT:
         return [_from_reference(simulate(sc, g, geometry, d, **opts), full)  # type: ignore[arg-type]
                 for sc, g, d in zip(scs, gl, dl, strict=True)]
     from ._batch_run import FALLBACK, run_batch

@@ -172,3 +172,12 @@ def test_batch_backend_selection():
     assert batch_backend(SimSettings(rules="prompt")) is None  # the kernel lacks PROMPT
     with pytest.raises(ParameterError, match="backend"):
         falsify(S2, budget=2, backend="gpu")
+
+
+def test_batch_simulator_runs_prompt_on_the_reference():
+    from mapof_hybrid.sim.batch import simulate_batch
+
+    sc = paper.SCENARIO_2.with_start((-5.0, 0.0))
+    (b,) = simulate_batch([sc], paper.GAINS, paper.GEOMETRY, paper.DWELL, rules="prompt")
+    tr = simulate(sc, paper.GAINS, paper.GEOMETRY, paper.DWELL, rules="prompt")
+    assert b.fallback and b.events == tr.events
