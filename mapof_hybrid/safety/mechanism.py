@@ -135,9 +135,8 @@ def _critical_radial_speed(g: Gains, r_m: float, radius: float, v_sm: float) -> 
         return None
     try:
         return radial_speed_for_min_distance(g, r_m, radius)
-    except ValueError:
-        # no sign change on (1e-9 v_sm, v_sm (1 - 1e-12)): the radius is below what the
-        # passage resolves there, so the speed lies within 1e-12 v_sm of v_sm
+    except ValueError:  # ParameterError: the radius is below what the passage resolves
+        # (its clearance at (1 - 1e-12) v_sm), so the speed lies within 1e-12 v_sm of v_sm
         return v_sm
 
 
