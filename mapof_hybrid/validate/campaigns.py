@@ -177,7 +177,9 @@ def _required_dwell(run: SwitchedRun, j: int) -> float:
     if j == 0 or run.modes[j] is Mode.REPULSION:
         return 0.0  # the initial mode may be left at once (no t_k yet)
     if run.modes[j + 1] is Mode.REPULSION:
-        return 0.0 if run.rules == "corollary" else run.dwell.T_D1
+        return 0.0 if run.rules in ("corollary", "prompt") else run.dwell.T_D1
+    if run.rules == "prompt" and run.modes[j] is Mode.ATTRACTION:
+        return 0.0  # Rules.PROMPT (safety.remedy): avoidance is entered at once
     return run.dwell.T_D2 if run.entered_from_4(j) else run.dwell.T_D1
 
 

@@ -315,3 +315,25 @@ def test_switch_records_jump_by_the_difference_of_equilibria():
     assert np.allclose(rec[0]["delta"], -np.r_[paper.SCENARIO_1.eta - g2, 0, 0])
     assert [r["m_k0"] for r in rec] == [0, 0, 1, 1]
     assert [(r["v_k0"], r["q_k0"], r["k_equals_v_plus_3q"]) for r in rec][3] == (1, 1, True)
+
+
+def test_dwell_check_follows_the_prompt_rules():
+    """Rules.PROMPT leaves mode 1 for avoidance at once (model.supervisor): a mode-1 stay
+    shorter than T_D1 before 1 -> 2|3 is within its rules, and the check must say so."""
+    from dataclasses import replace
+
+    from mapof_hybrid.model.params import Mode
+    from mapof_hybrid.model.supervisor import Rules
+    from mapof_hybrid.sim import simulate
+    from mapof_hybrid.validate.campaigns import _context, validate_run
+
+    tr = simulate(replace(paper.SCENARIO_2, start=(-5.0, 0.0)), paper.GAINS, paper.GEOMETRY,
+                  paper.DWELL, rules=Rules.PROMPT)
+    short = [(m, b - a) for (m, a, b), nxt in zip(tr.mode_intervals()[1:-1],
+                                                    tr.mode_intervals()[2:], strict=False)
+             if m is Mode.ATTRACTION and nxt[0] in (Mode.AVOID_1, Mode.AVOID_2)]
+    assert any(d < paper.DWELL.T_D1 for _, d in short), "the run must exercise the rule"
+    consts, certs, _ = _context(paper.GAINS, paper.GEOMETRY, paper.DWELL, paper.T_T, False, {})
+    rep = validate_run(tr, constants=consts, certificates=certs, T_t=paper.T_T, name="p")
+    (dwell,) = [c for c in rep.checks if c.id == "dwell_achieved"]
+    assert dwell.holds, dwell.detail
