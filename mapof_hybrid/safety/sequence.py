@@ -15,14 +15,14 @@ Archila, Vande Wouwer, Schiffer, Eq. (10), (11).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..model.geometry import Reading, boundaries
+from ..model.geometry import Reading
 from ..model.params import Geometry, Scenario
 from ..model.partition import Partition
+from ..sim.exact import boundary_rows
 from ..sim.flow import Arc, EventFunctions, first_crossing
 from ..sim.trajectory import HybridTrajectory
 
@@ -57,31 +57,7 @@ def boundary_table(
 ) -> tuple[EventFunctions, Array, NDArray[np.bool_], NDArray[np.int64], NDArray[np.int64]]:
     """:func:`boundary_functions` plus, per function, the kind (0: ``r_m`` circle,
     1: ``r_d`` circle, 2: wedge line, 3: bisector) and the obstacles it belongs to."""
-    rows: list[tuple[float, Any, Any, float, float, str]] = []
-    kind: list[int] = []
-    owner: list[tuple[int, int]] = []
-    zero = np.zeros(2)
-    eta, zetas = scenario.eta, scenario.zetas
-    for j, zeta in enumerate(zetas):
-        b = boundaries(zeta, eta, geometry, reading)
-        for (cx, cy, r), kd in zip(b.circles, (0, 1), strict=True):
-            rows.append((1.0, np.array([cx, cy]), zero, 0.0, r * r, f"circle {r:g} obs {j}"))
-            kind.append(kd)
-            owner.append((j, j))
-        for nx, ny, c in b.lines:
-            rows.append((0.0, zero, np.array([nx, ny]), 0.0, c, f"line obs {j}"))
-            kind.append(2)
-            owner.append((j, j))
-    for i in range(len(zetas)):
-        for j in range(i + 1, len(zetas)):
-            dz = zetas[j] - zetas[i]
-            dist = float(np.hypot(*dz))
-            if 0 < dist < 2 * geometry.r_d:
-                n = dz / dist
-                rows.append((0.0, zero, n, 0.0, float(n @ (zetas[i] + zetas[j]) / 2),
-                             f"bisector {i}|{j}"))
-                kind.append(3)
-                owner.append((i, j))
+    rows, kind, owner = boundary_rows(scenario, geometry, reading)
     funcs = EventFunctions.build(rows)
     is_circle = funcs.w_p > 0
     radius = np.where(is_circle, np.sqrt(np.where(is_circle, funcs.k, 0.0)), 0.0)

@@ -120,27 +120,44 @@ class _Problem:
         return self.flows[(int(mode), obstacle if mode is not Mode.ATTRACTION else -1)]
 
 
-@lru_cache(maxsize=32)
-def _problem(
-    scenario: Scenario, gains: Gains, geometry: Geometry, reading: Reading | Partition,
-    tol_pos: float, tol_vel: float,
-) -> _Problem:
+#: Kinds of zone boundary rows (:func:`boundary_rows`).
+ROW_RM, ROW_RD, ROW_WEDGE, ROW_BISECTOR = 0, 1, 2, 3
+
+
+def boundary_rows(
+    scenario: Scenario, geometry: Geometry, reading: Reading | Partition | str
+) -> tuple[list[tuple[float, Any, Any, float, float, str]], list[int], list[tuple[int, int]]]:
+    """The zone boundaries of Eq. (10) as :class:`~mapof_hybrid.sim.flow.EventFunctions` rows.
+
+    Per obstacle its ``r_m`` and ``r_d`` circles and the lines carrying its wedge edges,
+    then the bisector of every pair of obstacles whose detection disks overlap (where the
+    active obstacle changes). The one list the simulator locates crossings on, and the
+    one the safety certifier reasons about (:mod:`mapof_hybrid.safety.sequence`).
+
+    Returns
+    -------
+    rows : list
+        ``(w_p, c_p, n, w_v, k, label)`` rows for ``EventFunctions.build``.
+    kind : list of int
+        :data:`ROW_RM`, :data:`ROW_RD`, :data:`ROW_WEDGE` or :data:`ROW_BISECTOR` per row.
+    owner : list of (int, int)
+        The obstacle(s) each row belongs to (``(j, j)``, or ``(i, j)`` for a bisector).
+    """
     eta, zetas = scenario.eta, scenario.zetas
-    rows: list[tuple[float, ArrayLike, ArrayLike, float, float, str]] = []
-    goals = []
-    flows = {(1, -1): mode_flow(gains, Mode.ATTRACTION, eta)}
+    rows: list[tuple[float, Any, Any, float, float, str]] = []
+    kind: list[int] = []
+    owner: list[tuple[int, int]] = []
     zero = np.zeros(2)
     for j, zeta in enumerate(zetas):
         b = boundaries(zeta, eta, geometry, reading)
-        for cx, cy, r in b.circles:
+        for (cx, cy, r), kd in zip(b.circles, (ROW_RM, ROW_RD), strict=True):
             rows.append((1.0, (cx, cy), zero, 0.0, r * r, f"circle r={r:g} obstacle {j}"))
+            kind.append(kd)
+            owner.append((j, j))
         for nx, ny, c in b.lines:
             rows.append((0.0, zero, (nx, ny), 0.0, c, f"line obstacle {j}"))
-        g1, g2 = virtual_goals(zeta, eta, geometry, reading)
-        goals.append((g1, g2))
-        ams = closed_loop_modes(gains, eta, zeta, g1, g2)
-        for m in (Mode.AVOID_1, Mode.AVOID_2, Mode.REPULSION):
-            flows[(int(m), j)] = flow_from_affine(gains, ams[m], eta, obstacle=j)
+            kind.append(ROW_WEDGE)
+            owner.append((j, j))
     for i in range(len(zetas)):
         for j in range(i + 1, len(zetas)):
             dz = zetas[j] - zetas[i]
@@ -149,6 +166,27 @@ def _problem(
                 n = dz / dist
                 rows.append((0.0, zero, n, 0.0, float(n @ (zetas[i] + zetas[j]) / 2),
                              f"bisector {i}|{j}"))
+                kind.append(ROW_BISECTOR)
+                owner.append((i, j))
+    return rows, kind, owner
+
+
+@lru_cache(maxsize=32)
+def _problem(
+    scenario: Scenario, gains: Gains, geometry: Geometry, reading: Reading | Partition,
+    tol_pos: float, tol_vel: float,
+) -> _Problem:
+    eta, zetas = scenario.eta, scenario.zetas
+    rows, _, _ = boundary_rows(scenario, geometry, reading)
+    goals = []
+    flows = {(1, -1): mode_flow(gains, Mode.ATTRACTION, eta)}
+    zero = np.zeros(2)
+    for j, zeta in enumerate(zetas):
+        g1, g2 = virtual_goals(zeta, eta, geometry, reading)
+        goals.append((g1, g2))
+        ams = closed_loop_modes(gains, eta, zeta, g1, g2)
+        for m in (Mode.AVOID_1, Mode.AVOID_2, Mode.REPULSION):
+            flows[(int(m), j)] = flow_from_affine(gains, ams[m], eta, obstacle=j)
     rows.append((1.0 / tol_pos**2, eta, zero, 1.0 / tol_vel**2, 1.0, "target"))
     scale = max([1.0, float(np.max(np.abs(eta)))]
                 + [float(np.max(np.abs(z))) + geometry.r_d for z in zetas])
