@@ -480,12 +480,33 @@ class LyapunovTrace:
     uncovered: tuple[str, ...]
 
 
+#: Float copies of certificates' exact P matrices and breakpoints, per certificate object
+#: (a campaign evaluates the same few certificates along thousands of runs).
+_FLOATS: dict[int, tuple[Any, dict[str, tuple[Array, Array | None]]]] = {}
+
+
+def _floats(cert: Any, name: str) -> tuple[Array, Array | None]:
+    """``(P matrices, breakpoints)`` of location ``name`` of ``cert`` as float arrays."""
+    entry = _FLOATS.get(id(cert))
+    if entry is None or entry[0] is not cert:
+        if len(_FLOATS) > 64:
+            _FLOATS.clear()
+        entry = (cert, {})
+        _FLOATS[id(cert)] = entry
+    data = entry[1]
+    if name not in data:
+        Ps = np.array([[[float(v) for v in r] for r in M] for M in cert.P[name]])
+        bp = (None if cert.method == "expm"
+              else np.array([float(b) for b in cert.breakpoints[name]]))
+        data[name] = (Ps, bp)
+    return data[name]
+
+
 def _P_at(cert: Any, loc: Any, tau: Array) -> Array | None:
     """``P_l(tau)`` (n_tau, n, n) in floats; None where undefined (beyond a maximum)."""
-    Ps = np.array([[[float(v) for v in r] for r in M] for M in cert.P[loc.name]])
-    if cert.method == "expm":
+    Ps, bp = _floats(cert, loc.name)
+    if bp is None:
         return np.broadcast_to(Ps[0], (len(tau),) + Ps[0].shape)
-    bp = np.array([float(b) for b in cert.breakpoints[loc.name]])
     if not loc.tail and np.any(tau > bp[-1] * (1 + REL_TOL)):
         return None
     tc = np.clip(tau, 0.0, bp[-1])
