@@ -12,6 +12,7 @@ Archila, Vande Wouwer, Schiffer, Eq. (14)-(19).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -72,7 +73,18 @@ def mode_matrices(gains: Gains) -> dict[Mode, NDArray[np.float64]]:
     >>> float(mode_matrices(GAINS)[Mode.REPULSION][2, 0])
     20.0
     """
-    return {m: np.asarray(np.kron(block_matrix(gains, m), _I2), dtype=np.float64) for m in Mode}
+    return {m: A.copy() for m, (A, _) in _modes_of(gains).items()}
+
+
+@lru_cache(maxsize=256)
+def _modes_of(gains: Gains) -> dict[Mode, tuple[NDArray[np.float64], bool]]:
+    """A_p of Eq. (17) and its Hurwitz flag per mode, once per gains (campaigns rebuild the
+    modes for every run and every obstacle); callers get copies."""
+    out = {}
+    for m in Mode:
+        A = np.asarray(np.kron(block_matrix(gains, m), _I2), dtype=np.float64)
+        out[m] = (A, is_hurwitz(A))
+    return out
 
 
 def _mode(mode: Mode | int) -> Mode:
@@ -195,12 +207,13 @@ def closed_loop_modes(
     g_2: ArrayLike,
 ) -> dict[Mode, AffineMode]:
     """All four affine modes for one obstacle (Eq. 16-19)."""
-    As = mode_matrices(gains)
+    modes = _modes_of(gains)
     bs = mode_offsets(gains, eta, zeta, g_1, g_2)
-    return {
-        m: AffineMode(m, As[m], bs[m], equilibrium(As[m], bs[m]), is_hurwitz(As[m]))
-        for m in Mode
-    }
+    out = {}
+    for m in Mode:
+        A, hurwitz = modes[m]
+        out[m] = AffineMode(m, A.copy(), bs[m], equilibrium(A, bs[m]), hurwitz)
+    return out
 
 
 def to_statespace(A: ArrayLike, b: ArrayLike) -> control.StateSpace:

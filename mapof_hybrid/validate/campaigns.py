@@ -101,10 +101,29 @@ def make_certificates(
 
 
 # --------------------------------------------------------------------------- safety
-def _passage_checks(tr: Any, run: SwitchedRun, rname: str) -> list[Check]:
-    """Each entry into a security disk against :func:`~mapof_hybrid.bounds.dwell.mode4_passage`."""
+def _stay_clearance(tr: Any, t0: float, t1: float, zeta: Array) -> float:
+    """Smallest distance to ``zeta`` over ``[t0, t1]``: exact on the closed-form segments
+    (:func:`~mapof_hybrid.sim.clearance.segment_clearance`), sampled and refined by a bounded
+    scalar minimiser for a ``solve_ivp`` run."""
+    from ..sim.clearance import segment_clearance
+
+    segs = [sg for sg in tr.segments if sg.t1 > t0 and sg.t0 < t1]
+    inside = all(sg.t0 >= t0 - 1e-12 and sg.t1 <= t1 + 1e-12 for sg in segs)
+    if tr.method == "exact" and segs and inside:  # the stay is whole segments
+        return min(segment_clearance(sg, zeta)[0] for sg in segs)
     from scipy.optimize import minimize_scalar
 
+    ts = np.linspace(t0, t1, 201)
+    d = np.hypot(*(tr.state(ts)[0] - zeta).T)
+    i = int(np.argmin(d))
+    lo, hi = ts[max(i - 1, 0)], ts[min(i + 1, len(ts) - 1)]
+    res = minimize_scalar(lambda t, z=zeta: float(np.hypot(*(tr.state(t)[0][0] - z))),
+                          bounds=(lo, hi), method="bounded", options={"xatol": 1e-12})
+    return min(float(res.fun), float(d.min()))
+
+
+def _passage_checks(tr: Any, run: SwitchedRun, rname: str) -> list[Check]:
+    """Each entry into a security disk against :func:`~mapof_hybrid.bounds.dwell.mode4_passage`."""
     from ..bounds.dwell import mode4_passage
 
     r_m = tr.geometry.r_m
@@ -131,13 +150,7 @@ def _passage_checks(tr: Any, run: SwitchedRun, rname: str) -> list[Check]:
                              f"{where}: velocity not inward (angle {angle:.6g} rad)"))
             continue
         pred = mode4_passage(tr.gains, r_m, speed, angle)
-        ts = np.linspace(t0, t1, 201)
-        d = np.hypot(*(tr.state(ts)[0] - zeta).T)
-        i = int(np.argmin(d))
-        lo, hi = ts[max(i - 1, 0)], ts[min(i + 1, len(ts) - 1)]
-        res = minimize_scalar(lambda t, z=zeta: float(np.hypot(*(tr.state(t)[0][0] - z))),
-                              bounds=(lo, hi), method="bounded", options={"xatol": 1e-12})
-        d_min = min(float(res.fun), float(d.min()))
+        d_min = _stay_clearance(tr, t0, t1, zeta)
         e_exit = abs(pred.exit_time - (t1 - t0))
         e_min = abs(pred.min_distance - d_min)
         out.append(_check("mode4_exit_prediction", rname, PASSAGE_TOL - e_exit,
