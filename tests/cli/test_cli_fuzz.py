@@ -184,7 +184,8 @@ def _interrupted(exc: BaseException | None) -> bool:
 
 
 def _preimport() -> None:
-    """Import what the commands import, so that an interrupt never lands in an import."""
+    """Import what the commands import and compile what they compile, so that an interrupt
+    never lands in an import or in a compiler."""
     import cvxpy  # noqa: F401
     import matplotlib
 
@@ -199,6 +200,12 @@ def _preimport() -> None:
     for mod in pkgutil.walk_packages(mapof_hybrid.__path__, "mapof_hybrid."):
         if not mod.name.endswith("__main__"):
             importlib.import_module(mod.name)
+    # Compile (or load from numba's cache) the batch kernel now: an interrupt that lands
+    # inside LLVM while it compiles aborts the interpreter instead of raising.
+    from mapof_hybrid.model import paper
+    from mapof_hybrid.sim import simulate_batch
+
+    simulate_batch([paper.SCENARIO_1], paper.GAINS, paper.GEOMETRY, paper.DWELL)
 
 
 def test_every_command_is_fuzzed() -> None:
