@@ -505,28 +505,13 @@ def boundaries(
     carrying it is returned (extra sign changes do not change the zone).
     A Partition: :func:`mapof_hybrid.model.partition.partition_boundaries`.
     """
-    if (part := _partition(reading)) is not None:
-        from .partition import partition_boundaries
+    from .partition import Partition, partition_boundaries
 
-        return partition_boundaries(zeta, eta, geometry, part)
-    rd = _reading(reading)
-    z, e = _pt("zeta", zeta), _pt("eta", eta)
-    circles = [(z[0], z[1], geometry.r_m), (z[0], z[1], geometry.r_d)]
-    lines = []
-
-    def line_through(a: Array, b: Array) -> tuple[float, float, float]:
-        t = b - a
-        n = np.array([-t[1], t[0]]) / np.hypot(*t)
-        return (float(n[0]), float(n[1]), float(n @ a))
-
-    d_te = _separation(z, e)
-    if rd is not Reading.LITERAL or geometry.r_m < d_te < geometry.r_d:
-        pc1, pc2 = tangent_points(z, e, geometry.r_m, rd)
-        lines.append(line_through(e, z))  # also carries the ray zeta -> -(eta - zeta)
-        for pc in (pc1, pc2):
-            lines.append(line_through(e, pc))
-            lines.append(line_through(z, pc))
-    return Boundaries(np.array(circles, dtype=float), np.array(lines, dtype=float).reshape(-1, 3))
+    part = _partition(reading)
+    # a Reading is the preset Partition whose cone points are its tangent_points; one
+    # construction of the lines serves both (tests/studies check zones against them)
+    return partition_boundaries(zeta, eta, geometry,
+                                part if part is not None else Partition.preset(_reading(reading)))
 
 
 def merge_close_obstacles(zetas: ArrayLike, min_distance: float) -> Array:
