@@ -115,7 +115,13 @@ def is_positive_definite(M: FMat) -> bool:
     n = len(M)
     if any(M[i][j] != M[j][i] for i in range(n) for j in range(i)):
         return False
-    a = [list(r) for r in M]
+    return _ldl_pd([list(r) for r in M])
+
+
+def _ldl_pd(a: list[list[Any]]) -> bool:
+    """``LDL^T`` without pivoting on a symmetric ``a`` (overwritten): every pivot > 0.
+    Exact on Fractions and on flint's fmpq alike."""
+    n = len(a)
     for k in range(n):
         if a[k][k] <= 0:
             return False
@@ -301,23 +307,11 @@ class FlintBackend:
             out = term if out is None else out + term
         return out
 
-    @staticmethod
-    def _ldl_pd(a: list[list[Any]]) -> bool:
-        n = len(a)
-        for k in range(n):
-            if a[k][k] <= 0:
-                return False
-            for i in range(k + 1, n):
-                f = a[i][k] / a[k][k]
-                for j in range(k + 1, n):
-                    a[i][j] -= f * a[k][j]
-        return True
-
     def pd(self, M: Any) -> bool:
         n = M.nrows()
         if M != M.transpose():
             return False
-        return self._ldl_pd([[M[i, j] for j in range(n)] for i in range(n)])
+        return _ldl_pd([[M[i, j] for j in range(n)] for i in range(n)])
 
     def nd(self, M: Any) -> bool:
         return self.pd(-M)
@@ -348,7 +342,7 @@ class FlintBackend:
             for j in range(i):
                 C[i][j], R[i][j] = C[j][i], R[j][i]
         r = max(sum(row, fl.fmpq(0)) for row in R)
-        return self._ldl_pd([[-(C[i][j] + (r if i == j else 0)) for j in range(n)]
+        return _ldl_pd([[-(C[i][j] + (r if i == j else 0)) for j in range(n)]
                              for i in range(n)])
 
 
