@@ -25,6 +25,7 @@ LAYER = {
     "bounds": 2,
     "certify": 2,
     "sim": 2,
+    "reach": 2,
     "baselines": 2,
     "runtime": 2,
     "claims": 3,
@@ -39,6 +40,7 @@ LAYER = {
 #: Allowed imports between two subpackages of one layer (importer, imported).
 SAME_LAYER = {
     ("certify", "bounds"),  # certificates start from the closed-form bounds
+    ("reach", "sim"),  # set propagation reuses the closed-form flows and boundaries
     ("baselines", "sim"),  # baselines reuse the result types and scenarios of sim
     ("safety", "validate"),  # the mode-4 passage checks of a run
     ("studies", "claims"),  # studies orchestrate the other studies
