@@ -2,8 +2,10 @@
 
 Parameters (:class:`Gains`, :class:`Geometry`, :class:`DwellTimes`, :class:`Scenario`),
 the printed values of Section V (:mod:`~mapof_hybrid.model.paper`), the state-space
-partition of Eq. (2)-(10) (:mod:`~mapof_hybrid.model.geometry`; the quantities it
-leaves open as a :class:`Partition`, :mod:`~mapof_hybrid.model.partition`), the forces
+partition of Eq. (2)-(10) (one :class:`Partition` value, :mod:`~mapof_hybrid.model.partition`,
+whose three readings are presets named by :class:`Reading`; its constructions in
+:mod:`~mapof_hybrid.model.primitives`; zones and goals for a reading or several obstacles in
+:mod:`~mapof_hybrid.model.geometry`), the forces
 and control law of Eq. (8), (12) (:mod:`~mapof_hybrid.model.forces`), the dwell-time supervisor of
 Eq. (11) (:mod:`~mapof_hybrid.model.supervisor`) and the affine modes of Eq. (16)-(19)
 (:mod:`~mapof_hybrid.model.modes`). Everything above this layer builds on these.
@@ -63,7 +65,9 @@ from .params import (
     check_scenario,
 )
 from .partition import (
+    PRESETS,
     Partition,
+    as_partition,
 )
 from .supervisor import (
     Rules,
@@ -76,6 +80,7 @@ from .supervisor import (
 
 __all__ = [
     "active_obstacle",
+    "as_partition",
     "as_reading",
     "AffineMode",
     "as_point",
@@ -104,6 +109,7 @@ __all__ = [
     "mu_angle",
     "paper",
     "Partition",
+    "PRESETS",
     "perpendicular_points",
     "position_from_state",
     "RADIUS_RANGE",

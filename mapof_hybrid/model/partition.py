@@ -1,9 +1,13 @@
-"""The quantities of the partition (Eq. 2-10) that the paper leaves open, as one value.
+"""The partition of the plane around one obstacle (Eq. 2-10), as one value.
 
 :class:`Partition` names each choice a reader of Section III has to make; the three
-readings of :class:`~mapof_hybrid.model.geometry.Reading` are presets of it
-(:meth:`Partition.preset`), and every function of :mod:`~mapof_hybrid.model.geometry`
-that takes a ``reading`` also takes a :class:`Partition`.
+readings of the paper are its presets, named by :class:`Reading`
+(``Reading.CORRECTED.preset``, :data:`PRESETS`, :meth:`Partition.preset`). The
+zones (:func:`partition_zones`, Eq. 10), the virtual goals (:func:`partition_goals`,
+Eq. 8) and the curves where the zone can change (:func:`partition_boundaries`) are
+computed here and nowhere else; the constructions they use (``mu``, ``theta``, the
+points on the security circle, ``Gamma``) are in :mod:`~mapof_hybrid.model.primitives`,
+and :mod:`~mapof_hybrid.model.geometry` offers them for a ``Reading`` or a ``Partition``.
 
 Fields (``docs/interpretation.md`` says what the paper prints for each):
 
@@ -46,30 +50,34 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, fields, replace
+from enum import Enum, IntEnum
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import GeometryError, ParameterError
-from .geometry import (
-    Boundaries,
-    Reading,
-    Zone,
-    _pt,
-    _reading,
-    _separation,
-    gamma,
-    mu_angle,
-    rotation,
-    tangent_points,
-    theta_angle,
-)
 from .params import Geometry, as_real_array
+from .primitives import (
+    gamma,
+    line_through,
+    mu,
+    perpendicular,
+    point,
+    printed_cone,
+    separation,
+    tangent,
+)
 
 __all__ = [
     "CHOICES",
+    "PRESETS",
+    "Boundaries",
     "Partition",
+    "Reading",
+    "Zone",
+    "as_partition",
+    "as_reading",
     "partition_boundaries",
     "partition_cone_points",
     "partition_goals",
@@ -79,6 +87,75 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
+
+
+class Reading(str, Enum):
+    """The name of one of the three preset :class:`Partition` s (``Reading.X.preset``).
+
+    ``LITERAL``
+        The equations exactly as printed: ``mu = arctan(dy/dx)`` (Eq. 2),
+        ``theta = arctan(r_m / ||eta - zeta||)`` (Eq. 3), row vector times ``R(phi)`` in
+        Eq. (4)-(7), and the distance condition of Eq. (10) on ``||eta - zeta||``. Under
+        the paper's own assumption ``||eta - zeta|| >= r_d`` (Section II) that condition is
+        never true, so zones 2 and 3 are empty: only zones 1 and 4 occur.
+    ``CORRECTED`` (the default everywhere)
+        ``mu`` from ``atan2``, column-vector rotations, ``p_c1``, ``p_c2`` the true tangent
+        points of the lines from ``eta`` to the security circle, the distance condition
+        on the UAV (``r_m <= ||xi - zeta|| < r_d``, the detection rule of Section II), and
+        each virtual goal on the side of the zone that uses it.
+    ``MINIMAL``
+        LITERAL except the distance condition, put on the UAV as in CORRECTED: the
+        smallest change that gives zones 2 and 3 any area (not rotation-covariant).
+
+    ``docs/interpretation.md`` argues each choice.
+    """
+
+    LITERAL = "literal"
+    CORRECTED = "corrected"
+    MINIMAL = "minimal"
+
+    @property
+    def preset(self) -> Partition:
+        """The preset :class:`Partition` this name stands for (:data:`PRESETS`)."""
+        return PRESETS[self]
+
+
+class Zone(IntEnum):
+    """Subregions of Fig. 1; zone ``p`` applies force ``F_p`` of Eq. (8)."""
+
+    ATTRACTION = 1
+    AVOID_1 = 2
+    AVOID_2 = 3
+    REPULSION = 4
+
+
+@dataclass(frozen=True)
+class Boundaries:
+    """Curves on which the zone of Eq. (10) can change, for one obstacle.
+
+    The zone is constant on each cell of the arrangement of these curves, so a
+    simulator only needs sign changes of ``circle`` and ``line`` functions.
+
+    Attributes
+    ----------
+    circles : (K, 3) ndarray
+        Rows ``(c_x, c_y, r)``: the function ``||xi - c||^2 - r^2``.
+    lines : (L, 3) ndarray
+        Rows ``(n_x, n_y, c)``: the function ``n . xi - c`` (``||n|| = 1``).
+    """
+
+    circles: Array
+    lines: Array
+
+
+def _reading(reading: object) -> Reading:
+    try:
+        return Reading(reading)
+    except ValueError:
+        raise ParameterError(
+            f"reading must be 'literal', 'corrected' or 'minimal', got {reading!r}"
+        ) from None
+
 
 #: The allowed values of each string field of :class:`Partition`.
 CHOICES: dict[str, tuple[str, ...]] = {
@@ -132,13 +209,8 @@ class Partition:
 
     @classmethod
     def preset(cls, reading: Reading | str) -> Partition:
-        """The Partition equal to a :class:`Reading` (same zones, boundaries, goals)."""
-        rd = _reading(reading)
-        if rd is Reading.CORRECTED:
-            return cls(name=rd.value)
-        return cls(angle="arctan", rotation="row", cone="pc_printed",
-                   distance_condition="target" if rd is Reading.LITERAL else "uav",
-                   goal_side="index", name=rd.value)
+        """The Partition a :class:`Reading` names (:data:`PRESETS`; ``name`` is its value)."""
+        return PRESETS[_reading(reading)]
 
     def with_(self, **changes: Any) -> Partition:
         """A copy with some fields changed (and no name, unless given)."""
@@ -163,26 +235,46 @@ class Partition:
         return d if self.goal_reference == "centre" else geometry.r_m + d
 
 
-def _literal_angles(p: Partition) -> Reading:
-    # geometry's LITERAL branch of mu_angle / theta_angle is arctan, CORRECTED's atan2
-    return Reading.LITERAL if p.angle == "arctan" else Reading.CORRECTED
+#: The three readings of the paper as Partitions (``Reading.X.preset``). LITERAL and
+#: MINIMAL take every point and angle of Eq. (2)-(7) as printed, with the goals matched
+#: to ``p_1``, ``p_2`` by index; they differ in the distance condition of Eq. (10).
+PRESETS: dict[Reading, Partition] = {
+    Reading.LITERAL: Partition(angle="arctan", rotation="row", cone="pc_printed",
+                               distance_condition="target", goal_side="index",
+                               name=Reading.LITERAL.value),
+    Reading.CORRECTED: Partition(name=Reading.CORRECTED.value),
+    Reading.MINIMAL: Partition(angle="arctan", rotation="row", cone="pc_printed",
+                               distance_condition="uav", goal_side="index",
+                               name=Reading.MINIMAL.value),
+}
+
+
+def as_reading(reading: Reading | Partition | str) -> Reading | Partition:
+    """``reading`` as a :class:`Reading`, or unchanged if it is a ``Partition``.
+
+    Raises
+    ------
+    ParameterError
+        A string that names no reading.
+    """
+    return reading if isinstance(reading, Partition) else _reading(reading)
+
+
+def as_partition(reading: Reading | Partition | str) -> Partition:
+    """The :class:`Partition` of a reading: a preset for a :class:`Reading` or its name."""
+    return reading if isinstance(reading, Partition) else PRESETS[_reading(reading)]
 
 
 def partition_mu(zeta: ArrayLike, eta: ArrayLike, p: Partition) -> float:
     """``mu`` of Eq. (2) under ``p.angle``, in ``[0, 2 pi)``."""
-    return mu_angle(zeta, eta, _literal_angles(p))
+    return mu(zeta, eta, p.angle)
 
 
 def partition_perpendicular_points(
     zeta: ArrayLike, eta: ArrayLike, r_m: float, p: Partition
 ) -> tuple[Array, Array]:
     """``p_1``, ``p_2`` of Eq. (4)-(5) under ``p.angle`` and ``p.rotation``."""
-    z = _pt("zeta", zeta)
-    mu = partition_mu(z, eta, p)
-    v = np.array([r_m, 0.0])
-    if p.rotation == "row":
-        return v @ rotation(mu + math.pi / 2) + z, v @ rotation(mu - math.pi / 2) + z
-    return rotation(mu + math.pi / 2) @ v + z, rotation(mu - math.pi / 2) @ v + z
+    return perpendicular(zeta, eta, r_m, p.angle, p.rotation)
 
 
 def partition_cone_points(
@@ -198,19 +290,11 @@ def partition_cone_points(
     GeometryError
         ``cone="tangent"`` with the target inside the security circle.
     """
-    z, e = _pt("zeta", zeta), _pt("eta", eta)
     if p.cone == "tangent":
-        return tangent_points(z, e, r_m, Reading.CORRECTED)
+        return tangent(zeta, eta, r_m)
     if p.cone == "p12_printed":
-        return partition_perpendicular_points(z, e, r_m, p)
-    mu = partition_mu(z, e, p)
-    th = theta_angle(z, e, r_m, Reading.LITERAL)  # Eq. (3) as printed
-    R = rotation(-mu)
-    a = np.array([r_m * math.cos(th), r_m * math.sin(th)])
-    b = np.array([r_m * math.cos(th), -r_m * math.sin(th)])
-    if p.rotation == "row":
-        return a @ R + z, b @ R + z
-    return R @ a + z, R @ b + z
+        return partition_perpendicular_points(zeta, eta, r_m, p)
+    return printed_cone(zeta, eta, r_m, p.angle, p.rotation)
 
 
 def _side(axis: Array, w: Array) -> float:
@@ -226,13 +310,15 @@ def partition_goals(
     :meth:`Partition.goal_radius` from it, on the sides ``p.goal_side`` picks. With
     ``goal_side="zone"`` and a line along ``zeta -> eta`` (the row convention's
     ``p_1, p_2`` at ``mu = pi/4 + k pi/2``) no side exists and the index match is kept.
+    Zone 2's cone point under ``cone="tangent"`` is right of ``zeta -> eta`` by
+    construction, so that side is known even with the target inside the security circle.
 
     Raises
     ------
     GeometryError
         If the goals would lie inside the open security disk (radius < ``r_m``).
     """
-    z, e = _pt("zeta", zeta), _pt("eta", eta)
+    z, e = point("zeta", zeta), point("eta", eta)
     rho = p.goal_radius(geometry)
     if rho < geometry.r_m:
         raise GeometryError(
@@ -242,13 +328,16 @@ def partition_goals(
     p1, p2 = partition_perpendicular_points(z, e, geometry.r_m, p)
     axis = e - z
     if p.goal_direction == "normal":
-        n = np.array([-axis[1], axis[0]]) / _separation(z, e)
+        n = np.array([-axis[1], axis[0]]) / separation(z, e)
         p1, p2 = (z + geometry.r_m * n, z - geometry.r_m * n) if _side(
             axis, p1 - z) >= 0 else (z - geometry.r_m * n, z + geometry.r_m * n)
     q1, q2 = p1, p2  # the index match: g_1* beside p_1
     if p.goal_side == "zone":
-        c3, c2 = partition_cone_points(z, e, geometry.r_m, p)
-        s1, s2 = _side(axis, p1 - z), _side(axis, c2 - z)
+        if p.cone == "tangent":
+            s2 = -1.0  # the right tangent point
+        else:
+            s2 = _side(axis, partition_cone_points(z, e, geometry.r_m, p)[1] - z)
+        s1 = _side(axis, p1 - z)
         if s1 != 0.0 and s2 != 0.0 and s1 != s2:
             q1, q2 = p2, p1
     s = rho / geometry.r_m
@@ -257,7 +346,7 @@ def partition_goals(
 
 def _near(pts: Array, z: Array, e: Array, geometry: Geometry, p: Partition) -> NDArray[np.bool_]:
     if p.distance_condition == "target":
-        d_te = _separation(z, e)
+        d_te = separation(z, e)
         return np.full(len(pts), geometry.r_m < d_te < geometry.r_d)
     d_obs = np.hypot(*(pts - z).T)
     return np.asarray((d_obs >= geometry.r_m) & (d_obs < geometry.r_d))
@@ -266,13 +355,32 @@ def _near(pts: Array, z: Array, e: Array, geometry: Geometry, p: Partition) -> N
 def partition_zones(
     xi: ArrayLike, zeta: ArrayLike, eta: ArrayLike, geometry: Geometry, p: Partition
 ) -> NDArray[np.int64]:
-    """Zone (1..4) of each position for one obstacle under ``p`` (Eq. 10).
+    """Zone (1..4) of each position for one obstacle under ``p``: the rule of Eq. (10).
 
-    Same cases and order as :func:`mapof_hybrid.model.geometry.zones` (4, then 3,
-    then 2, else 1), with :func:`partition_cone_points` in place of ``p_c1, p_c2`` and
-    ``p.distance_condition``.
+    Parameters
+    ----------
+    xi : (N, 2) or (2,) array_like
+        UAV positions, m.
+    zeta, eta : (2,) array_like
+        Obstacle and target, m.
+    geometry : Geometry
+    p : Partition
+
+    Returns
+    -------
+    (N,) ndarray of int
+        Values of :class:`Zone`. The cases of Eq. (10) are tested in the order
+        printed (4, then 3, then 2, else 1), so every point gets exactly one zone.
+
+    Notes
+    -----
+    Zone 4: ``||xi - zeta|| < r_m``. Zone 3: ``Gamma(xi, c_3, zeta, eta)`` and
+    ``Gamma(xi - zeta, -(eta - zeta), c_3 - zeta, 0)`` and the distance condition; zone 2
+    likewise with ``c_2``, where ``(c_3, c_2)`` are :func:`partition_cone_points`.
+    Distance condition ``"target"``: ``r_m < ||eta - zeta|| < r_d`` as printed;
+    ``"uav"``: ``r_m <= ||xi - zeta|| < r_d`` (the obstacle is detected, Section II).
     """
-    z, e = _pt("zeta", zeta), _pt("eta", eta)
+    z, e = point("zeta", zeta), point("eta", eta)
     pts = as_real_array("xi", xi)
     single = pts.ndim == 1
     pts = np.atleast_2d(pts)
@@ -280,7 +388,7 @@ def partition_zones(
         raise ParameterError(f"xi must have shape (2,) or (N, 2), got {np.shape(xi)}")
     if not np.all(np.isfinite(pts)):
         raise ParameterError("xi must be finite")
-    _separation(z, e)
+    separation(z, e)
     near = _near(pts, z, e, geometry, p)
     out = np.ones(len(pts), dtype=np.int64)
     if np.any(near):
@@ -303,17 +411,13 @@ def partition_boundaries(
     The zone of :func:`partition_zones` is constant on each cell of their
     arrangement: it depends on the position only through ``||xi - zeta||`` against
     ``r_m``, ``r_d`` and the signs of the ``Gamma`` tests, which are sides of these lines.
+    Every wedge edge is a ray; the full line carrying it is returned (extra sign
+    changes do not change the zone).
     """
-    z, e = _pt("zeta", zeta), _pt("eta", eta)
+    z, e = point("zeta", zeta), point("eta", eta)
     circles = [(z[0], z[1], geometry.r_m), (z[0], z[1], geometry.r_d)]
     lines = []
-
-    def line_through(a: Array, b: Array) -> tuple[float, float, float]:
-        t = b - a
-        n = np.array([-t[1], t[0]]) / np.hypot(*t)
-        return (float(n[0]), float(n[1]), float(n @ a))
-
-    d_te = _separation(z, e)
+    d_te = separation(z, e)
     if p.distance_condition == "uav" or geometry.r_m < d_te < geometry.r_d:
         lines.append(line_through(e, z))
         for c in partition_cone_points(z, e, geometry.r_m, p):

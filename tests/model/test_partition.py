@@ -1,8 +1,8 @@
 """Partition (the open quantities of Eq. 2-10 as fields): presets, coverage, covariance.
 
-The presets are checked against the Reading code of mapof_hybrid.model.geometry, which
-is today's implementation and shares no zone/goal/boundary code path with
-mapof_hybrid.model.partition for a Reading argument.
+The three presets are checked, bit for bit, against reference_partition.py beside this
+file: a transcription of Eq. (2)-(10) under each reading that shares no code with
+mapof_hybrid.
 """
 
 import itertools
@@ -10,6 +10,7 @@ import math
 
 import numpy as np
 import pytest
+import reference_partition as ref
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -20,12 +21,17 @@ from mapof_hybrid.model.geometry import (
     as_reading,
     boundaries,
     gamma,
+    mu_angle,
+    perpendicular_points,
+    tangent_points,
+    theta_angle,
     virtual_goals,
     zone_of,
     zones,
 )
 from mapof_hybrid.model.partition import (
     CHOICES,
+    PRESETS,
     Partition,
     partition_cone_points,
     partition_goals,
@@ -54,19 +60,56 @@ def configs(draw, d_min=3.01):
     return zeta, eta, np.array(pts)
 
 
+def _same_points(got, want):
+    return all(np.array_equal(a, b) for a, b in zip(got, want, strict=True))
+
+
 @pytest.mark.parametrize("reading", list(Reading))
 @settings(max_examples=100)
 @given(cfg=configs())
-def test_presets_equal_the_readings(reading, cfg):
+def test_presets_equal_the_reference(reading, cfg):
     zeta, eta, xi = cfg
-    p = Partition.preset(reading)
-    assert np.array_equal(zones(xi, zeta, eta, G, p), zones(xi, zeta, eta, G, reading))
-    assert zone_of(xi[0], zeta, eta, G, p) == zone_of(xi[0], zeta, eta, G, reading)
-    for a, b in zip(virtual_goals(zeta, eta, G, p), virtual_goals(zeta, eta, G, reading),
-                    strict=True):
-        assert np.array_equal(a, b)
-    bp, br = boundaries(zeta, eta, G, p), boundaries(zeta, eta, G, reading)
-    assert np.array_equal(bp.circles, br.circles) and np.array_equal(bp.lines, br.lines)
+    r = reading.value
+    want = ref.zones(xi, zeta, eta, G.r_m, G.r_d, r)
+    for spec in (reading, r, Partition.preset(reading), reading.preset):
+        assert np.array_equal(zones(xi, zeta, eta, G, spec), want)
+        assert zone_of(xi[0], zeta, eta, G, spec) == want[0]
+        assert _same_points(virtual_goals(zeta, eta, G, spec),
+                            ref.goals(zeta, eta, G.r_m, G.goal_offset, r))
+        b = boundaries(zeta, eta, G, spec)
+        assert np.array_equal(b.circles, [[*zeta, G.r_m], [*zeta, G.r_d]])
+        assert np.array_equal(b.lines, ref.boundary_lines(zeta, eta, G.r_m, G.r_d, r))
+    assert mu_angle(zeta, eta, reading) == ref.mu(zeta, eta, r)
+    assert theta_angle(zeta, eta, G.r_m, reading) == ref.theta(zeta, eta, G.r_m, r)
+    assert _same_points(perpendicular_points(zeta, eta, G.r_m, reading),
+                        ref.p12(zeta, eta, G.r_m, r))
+    assert _same_points(tangent_points(zeta, eta, G.r_m, reading),
+                        ref.pc12(zeta, eta, G.r_m, r))
+
+
+def test_reference_reproduces_printed_examples():
+    # the doctest values of zone_of (Scenario 1's obstacle and target), from the reference
+    z, e = [6.0, 0.0], [18.0, -1.0]
+    assert ref.zones([[-1.5, 1.6], [-1.5, -1.6]], z, e, G.r_m, G.r_d, "corrected").tolist() \
+        == [3, 2]
+    assert ref.zones([[-1.5, 1.6]], z, e, G.r_m, G.r_d, "literal").tolist() == [1]
+
+
+def test_reading_names_its_preset():
+    for rd in Reading:
+        assert rd.preset is PRESETS[rd] is Partition.preset(rd) is Partition.preset(rd.value)
+        assert rd.preset.value == rd.value
+    assert set(PRESETS) == set(Reading)
+
+
+def test_goals_need_no_tangent_when_the_target_is_inside_the_circle():
+    # corrected goals come from p_1, p_2 alone (Eq. 4-5): a target inside the security
+    # circle has no tangent points, but its goals exist; its zones near the obstacle do not
+    zeta, eta = np.zeros(2), np.array([2.0, 0.0])
+    assert _same_points(virtual_goals(zeta, eta, G),
+                        ref.goals(zeta, eta, G.r_m, G.goal_offset, "corrected"))
+    with pytest.raises(GeometryError, match="no tangent"):
+        zones([4.0, 0.0], zeta, eta, G)
 
 
 def test_preset_fields_and_labels():
