@@ -39,15 +39,18 @@ distance between the UAV and the obstacle is mu = 5 cm").
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import brentq
 
 from ..errors import ParameterError
+from ..model.params import Scenario
 from .flow import Arc, ModeFlow
-from .trajectory import HybridTrajectory, Segment
+from .segment import Segment
 
 __all__ = [
     "Clearance",
@@ -64,6 +67,20 @@ Array = NDArray[np.float64]
 DEFAULT_RADIUS = 0.05
 
 _INFLATE = 1.0 + 1e-9
+
+
+class SegmentedRun(Protocol):
+    """What :func:`trajectory_clearance` reads of a run: its obstacles and its segments.
+
+    :class:`mapof_hybrid.sim.trajectory.HybridTrajectory` is one; this module does not
+    import it, so that the trajectory can delegate its ``min_distance`` here.
+    """
+
+    @property
+    def scenario(self) -> Scenario: ...
+
+    @property
+    def segments(self) -> Sequence[Segment]: ...
 
 
 @dataclass(frozen=True)
@@ -282,12 +299,12 @@ def segment_clearance(segment: Segment, zeta: ArrayLike) -> tuple[float, float]:
     return _arc_clearance(arc, float(segment.t0), float(segment.t1), zeta)
 
 
-def trajectory_clearance(tr: HybridTrajectory) -> Clearance:
+def trajectory_clearance(tr: SegmentedRun) -> Clearance:
     """Exact minimum distance to each obstacle over the whole trajectory ``[0, t_end]``.
 
     Parameters
     ----------
-    tr : HybridTrajectory
+    tr : HybridTrajectory or SegmentedRun
         Simulated with ``method="exact"``.
 
     Returns

@@ -4,7 +4,9 @@ HyEQ-style: a solution is the flow segments (each evaluable exactly at any time)
 the jumps (switching events with the zone and the obstacle), a termination cause,
 and derived facts (minimum distance to each obstacle, time to target, number of
 switches, shortest time spent in a mode). Produced by
-:func:`mapof_hybrid.sim.exact.simulate`.
+:func:`mapof_hybrid.sim.exact.simulate`. A :class:`Segment` (re-exported here) is defined in
+:mod:`~mapof_hybrid.sim.segment`; the exact minimum distance is the engine of
+:mod:`~mapof_hybrid.sim.clearance`, which reads the segments and knows nothing of this class.
 
 References
 ----------
@@ -15,10 +17,10 @@ narrative talks about).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from enum import Enum
 from functools import cached_property
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -28,6 +30,8 @@ from ..model.geometry import Reading, Zone
 from ..model.params import DwellTimes, Gains, Geometry, Mode, Scenario
 from ..model.partition import Partition
 from ..model.supervisor import Rules
+from .clearance import trajectory_clearance
+from .segment import Segment
 
 __all__ = ["HybridTrajectory", "Segment", "SwitchEvent", "Termination"]
 
@@ -75,29 +79,6 @@ class SwitchEvent:
             "zone": int(self.zone),
             "obstacle": self.obstacle,
         }
-
-
-class _Evaluator(Protocol):
-    def state(self, t: ArrayLike) -> tuple[Array, Array]: ...
-
-
-@dataclass(frozen=True, eq=False)
-class Segment:
-    """A piece of flow in one affine mode on ``[t0, t1]``.
-
-    ``state(t)`` evaluates it exactly (closed form, ``method="exact"``) or by the
-    integrator's dense output (``method="solve_ivp"``, one segment per restart).
-    """
-
-    t0: float
-    t1: float
-    mode: Mode
-    obstacle: int
-    evaluator: _Evaluator = field(repr=False)
-
-    def state(self, t: ArrayLike) -> tuple[Array, Array]:
-        """Position and velocity at times ``t`` in ``[t0, t1]``, each ``(N, 2)``."""
-        return self.evaluator.state(t)
 
 
 @dataclass(frozen=True, eq=False)
@@ -211,8 +192,6 @@ class HybridTrajectory:
         from scipy.optimize import minimize_scalar
 
         if self.method == "exact":
-            from .clearance import trajectory_clearance  # clearance imports this module
-
             c = trajectory_clearance(self)
             return tuple(zip(c.per_obstacle, c.times, strict=True))
         out = []
