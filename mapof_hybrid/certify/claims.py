@@ -34,7 +34,7 @@ import math
 import re
 from collections.abc import Mapping, Sequence
 from fractions import Fraction
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 from ..errors import CertificateError, MapofError
 from .arith import FMat
@@ -49,7 +49,6 @@ from .switching_graph import (
 
 if TYPE_CHECKING:
     from ..model.params import Gains
-    from .verify import DwellCertificate
 
 __all__ = [
     "QUANTITY",
@@ -59,6 +58,43 @@ __all__ = [
     "claim_text",
     "rational",
 ]
+
+
+class Certificate(Protocol):
+    """What the checks of this module read of a certificate: the claim and its proof.
+
+    :class:`mapof_hybrid.certify.verify.DwellCertificate` is one (its attributes say what
+    each means); this module does not import it, so that the certificate can call these
+    checks from its own methods.
+    """
+
+    @property
+    def method(self) -> str: ...
+    @property
+    def automaton(self) -> ClockAutomaton: ...
+    @property
+    def A(self) -> dict[int, FMat]: ...
+    @property
+    def P(self) -> dict[str, tuple[FMat, ...]]: ...
+    @property
+    def breakpoints(self) -> dict[str, tuple[Fraction, ...]]: ...
+    @property
+    def value(self) -> float: ...
+    @property
+    def quantity(self) -> str: ...
+    @property
+    def lower_bound(self) -> float | None: ...
+    @property
+    def upper_bound(self) -> float | None: ...
+    @property
+    def margin(self) -> float: ...
+    @property
+    def rules(self) -> str: ...
+    @property
+    def graph(self) -> SwitchingGraph | None: ...
+    @property
+    def params(self) -> dict[str, Any]: ...
+
 
 #: Largest state dimension of a certificate.
 MAX_DIM = 16
@@ -154,7 +190,7 @@ def matrix(M: Any, name: str, n: int | None = None) -> FMat:
                  for i, r in enumerate(rows))
 
 
-def check_structure(c: DwellCertificate) -> tuple[dict[int, FMat], dict[str, tuple[FMat, ...]],
+def check_structure(c: Certificate) -> tuple[dict[int, FMat], dict[str, tuple[FMat, ...]],
                                                   dict[str, tuple[Fraction, ...]]]:
     """Well-formedness and bounded size (see the module docstring).
 
@@ -231,26 +267,26 @@ def check_structure(c: DwellCertificate) -> tuple[dict[int, FMat], dict[str, tup
     return A, P, bps
 
 
-def _check_bracket(c: DwellCertificate) -> None:
+def _check_bracket(c: Certificate) -> None:
     if c.lower_bound is not None and c.lower_bound > c.value:
         raise _fail("bracket", f"lower_bound {c.lower_bound} exceeds value {c.value}")
     if c.upper_bound is not None and c.upper_bound < c.value:
         raise _fail("bracket", f"upper_bound {c.upper_bound} is below value {c.value}")
 
 
-def _graph(c: DwellCertificate) -> SwitchingGraph:
+def _graph(c: Certificate) -> SwitchingGraph:
     if not isinstance(c.graph, SwitchingGraph):
         raise _fail("rules", f"rules {c.rules!r} need the switching graph they run on")
     return c.graph
 
 
-def _param(c: DwellCertificate, key: str) -> Fraction:
+def _param(c: Certificate, key: str) -> Fraction:
     if not isinstance(c.params, Mapping) or key not in c.params:
         raise _fail("rules", f"rules {c.rules!r} need the parameter {key!r}")
     return rational(c.params[key], key, bound=MAX_TIME)
 
 
-def expected_automaton(c: DwellCertificate) -> ClockAutomaton | None:
+def expected_automaton(c: Certificate) -> ClockAutomaton | None:
     """The automaton the claim implies (None for ``"fixed"`` rules)."""
     base, _, suffix = str(c.rules).partition("+")
     if base not in QUANTITY or suffix not in ("", "graph"):
@@ -292,7 +328,7 @@ def expected_automaton(c: DwellCertificate) -> ClockAutomaton | None:
                            rules=base, graph=g)
 
 
-def check_claim(c: DwellCertificate) -> None:
+def check_claim(c: Certificate) -> None:
     """The automaton verified is exactly the one the rules, graph, parameters and
     value imply (``condition`` ``"rules"``, ``"graph"``, ``"value"``, ``"quantity"``)."""
     try:
@@ -306,7 +342,7 @@ def check_claim(c: DwellCertificate) -> None:
     _check_bracket(c)
 
 
-def _check_automaton(c: DwellCertificate, want: ClockAutomaton) -> None:
+def _check_automaton(c: Certificate, want: ClockAutomaton) -> None:
     have = c.automaton
     if set(have.locations) != set(want.locations):
         same_shape = ({(x.name, x.mode, x.tail) for x in have.locations}
@@ -333,7 +369,7 @@ def _edge(e: Any) -> str:
     return f"{e.src}->{e.dst} after {float(e.after):g}"
 
 
-def check_against(c: DwellCertificate, A: Mapping[int, FMat], gains: Gains) -> None:
+def check_against(c: Certificate, A: Mapping[int, FMat], gains: Gains) -> None:
     """The stored modes are exactly the paper's: the 2x2 blocks of Eq. (17)
     (``block_matrix``) or the 4x4 modes (``mode_matrices``), as rationals of the floats
     (``condition="against"``)."""
@@ -356,7 +392,7 @@ def check_against(c: DwellCertificate, A: Mapping[int, FMat], gains: Gains) -> N
             raise _fail("against", f"mode {m} is not mode_matrices(gains) for {gains}")
 
 
-def claim_text(c: DwellCertificate) -> str:
+def claim_text(c: Certificate) -> str:
     """The claim in one sentence."""
     base, _, suffix = str(c.rules).partition("+")
     graph = ""
