@@ -49,8 +49,10 @@ Archila, Vande Wouwer, Schiffer, Eq. (2)-(10), Section III-B, Section V.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
 from enum import Enum, IntEnum
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -90,7 +92,7 @@ Array = NDArray[np.float64]
 
 
 class Reading(str, Enum):
-    """The name of one of the three preset :class:`Partition` s (``Reading.X.preset``).
+    """The name of one of the three preset Partitions (``Reading.X.preset``, :data:`PRESETS`).
 
     ``LITERAL``
         The equations exactly as printed: ``mu = arctan(dy/dx)`` (Eq. 2),
@@ -238,7 +240,7 @@ class Partition:
 #: The three readings of the paper as Partitions (``Reading.X.preset``). LITERAL and
 #: MINIMAL take every point and angle of Eq. (2)-(7) as printed, with the goals matched
 #: to ``p_1``, ``p_2`` by index; they differ in the distance condition of Eq. (10).
-PRESETS: dict[Reading, Partition] = {
+PRESETS: Mapping[Reading, Partition] = MappingProxyType({
     Reading.LITERAL: Partition(angle="arctan", rotation="row", cone="pc_printed",
                                distance_condition="target", goal_side="index",
                                name=Reading.LITERAL.value),
@@ -246,7 +248,7 @@ PRESETS: dict[Reading, Partition] = {
     Reading.MINIMAL: Partition(angle="arctan", rotation="row", cone="pc_printed",
                                distance_condition="uav", goal_side="index",
                                name=Reading.MINIMAL.value),
-}
+})
 
 
 def as_reading(reading: Reading | Partition | str) -> Reading | Partition:
