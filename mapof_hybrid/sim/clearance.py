@@ -20,7 +20,8 @@ branch and bound, the same certificates as :func:`mapof_hybrid.sim.flow.first_cr
   ``min(|g'(a)|, |g'(a + h)|) >= M_3 h^2 / 8`` or ``|g'(a)| > M_3 h`` (monotone): the
   minimum over the step is at an end, already counted;
 * if ``g'`` changes sign from ``-`` to ``+`` and ``|g'(a)| > M_3 h``, the zero is unique
-  and Brent's method finds it to ``xtol`` (1e-13 s); ``g`` there is a candidate;
+  and Brent's method finds it to ``xtol`` (1e-13 s) plus ``4 eps |t|`` (scipy's
+  smallest ``rtol``); ``g`` there is a candidate;
 * otherwise the step is split in eight, down to ``h_min`` (1e-12 s), where the ends
   stand for the step: the error is at most ``M_2 h_min^2 / 8`` (about 1e-24 m^2).
 
@@ -64,6 +65,13 @@ Array = NDArray[np.float64]
 DEFAULT_RADIUS = 0.05
 
 _INFLATE = 1.0 + 1e-9
+
+#: Brent's relative tolerance: scipy's smallest allowed, ``4 eps`` (8.9e-16; issue 21:
+#: 4e-16 raised "rtol too small"). The bracket holds the unique zero of ``g'`` (certified
+#: above), and Brent locates it to ``xtol + 4 eps |t|``, four ulps of ``t`` beyond ``xtol``:
+#: the resolution of time itself. ``g`` there exceeds the minimum by at most
+#: ``M_2 (xtol + 4 eps |t|)^2 / 2`` (below 1e-24 M_2 m^2 for ``t <= 100`` s).
+_BRENT_RTOL = 4.0 * float(np.finfo(float).eps)
 
 
 @dataclass(frozen=True)
@@ -170,7 +178,7 @@ def _scan(
             continue
         if mono[k]:
             if dg[k] < 0.0 <= dg[k + 1]:  # unique zero of g': a local minimum
-                tz = float(brentq(dist.dg, a, b, xtol=xtol, rtol=4e-16))
+                tz = float(brentq(dist.dg, a, b, xtol=xtol, rtol=_BRENT_RTOL))
                 gz = dist.g(tz)
                 if gz < best[0]:
                     best[0], best[1] = gz, tz
