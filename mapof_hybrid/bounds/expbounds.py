@@ -94,7 +94,16 @@ class TransientBound:
 
 
 def _as_square(A: ArrayLike) -> NDArray[np.float64]:
-    arr = np.asarray(A)
+    if isinstance(A, str | bytes):
+        raise ParameterError(f"A must be a real square matrix, got the string {A!r:.80}")
+    try:
+        arr = np.asarray(A)
+    except (TypeError, ValueError):  # ragged nested lists
+        raise ParameterError(f"A must be a real square matrix (rows of one length), got "
+                             f"{A!r:.80}") from None
+    if arr.dtype.kind not in "iufc":
+        raise ParameterError(f"A must be a real square matrix, got {arr.dtype.kind!r}-kind "
+                             f"entries: {A!r:.80}")
     if arr.ndim != 2 or arr.shape[0] != arr.shape[1] or arr.shape[0] == 0:
         raise ParameterError(f"A must be a non-empty square matrix, got shape {arr.shape}")
     if np.iscomplexobj(arr):
@@ -111,6 +120,8 @@ def _as_square(A: ArrayLike) -> NDArray[np.float64]:
 
 
 def _rate(c: float) -> float:
+    if isinstance(c, str | bytes | bool):
+        raise ParameterError(f"rate c must be a real number (1/s), got {c!r}")
     try:
         v = float(c)
     except (TypeError, ValueError):
@@ -197,12 +208,23 @@ def ln_norm_expm(A: ArrayLike, t: float) -> float:
     return float(math.log(np.linalg.norm(expm(A_ * t), 2)))
 
 
+def _det_2x2(B: NDArray[np.float64]) -> float:
+    """``det B`` rounded once from its exact value (rational arithmetic on the floats)."""
+    from fractions import Fraction
+
+    b = [Fraction(float(x)) for x in B.ravel()]
+    return float(b[0] * b[3] - b[1] * b[2])
+
+
 def _exact_2x2(B: NDArray[np.float64], c: float) -> TransientBound:
     tau, delta, beta = _tau_delta_beta(B)
     d = c - tau  # f(t) = -d t + asinh(beta |phi_1(t)|)
     if delta > 0:
         w = math.sqrt(delta)
-        lam = tau + w
+        # lam = tau + w cancels when tau < 0 and w ~ -tau (issue 21: [[-3e16, -1e16],
+        # [-3e16, -1e16]] has lam = 0 but tau + w = 4 or 0 by rounding, and then d = w
+        # divided by zero); lam * (tau - w) = det B, computed exactly from the entries
+        lam = tau + w if tau >= 0.0 else _det_2x2(B) / (tau - w)
         tol = _REL_TOL * max(1.0, abs(lam), abs(c))
         if c < lam - tol:
             return TransientBound(math.inf, c, "exact", None,
@@ -214,7 +236,8 @@ def _exact_2x2(B: NDArray[np.float64], c: float) -> TransientBound:
                                   "sup = ln(beta/w), approached as t -> inf")
         if beta <= d:
             return TransientBound(0.0, c, "exact", 0.0, "f decreasing: sup at t = 0")
-        s = w * w * (beta * beta - d * d) / (beta * beta * (d * d - w * w))
+        # d^2 - w^2 = (d - w)(d + w) = (c - lam)(d + w): no cancellation
+        s = w * w * (beta * beta - d * d) / (beta * beta * ((c - lam) * (d + w)))
         t_star = math.asinh(math.sqrt(s)) / w
         a = -d * t_star + math.asinh(beta * math.sqrt(s) / w)
         return TransientBound(a, c, "exact", t_star,
@@ -340,7 +363,8 @@ def transient_bound(A: ArrayLike, c: float) -> TransientBound:
         # squares and products of four entries over- or underflow (entries near 1e86)
         big = max(float(np.max(np.abs(A_))), abs(c_))
         if big > 2.0**60 or 0.0 < big < 2.0**-20:
-            s = 2.0 ** math.frexp(big)[1]
+            # 2^(e - 1) <= big < 2^e: a power of two that is a finite float up to 1e308
+            s = math.ldexp(1.0, math.frexp(big)[1] - 1)
             tb = _exact_2x2(A_ / s, c_ / s)
             t_star = None if tb.t_star is None else tb.t_star / s
             return TransientBound(tb.a, c_, tb.method, t_star,

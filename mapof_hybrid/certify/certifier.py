@@ -91,6 +91,20 @@ def _positive_time(name: str, v: float) -> float:
 ROUTES = ("fast", "reference")
 
 
+#: Supported number of pieces of the piecewise-linear ``P(tau)`` (each piece adds a
+#: block of LMIs; beyond 512 the programs outgrow memory and time on a laptop).
+SEGMENTS_RANGE = (1, 512)
+
+
+def check_segments(segments: object) -> int:
+    """``segments`` as an int in :data:`SEGMENTS_RANGE`, or :class:`ParameterError`."""
+    lo, hi = SEGMENTS_RANGE
+    if isinstance(segments, bool) or not isinstance(segments, (int, np.integer)) \
+            or not lo <= int(segments) <= hi:
+        raise ParameterError(f"segments must be an integer in [{lo}, {hi}], got {segments!r}")
+    return int(segments)
+
+
 class _Certifier:
     """Solve + round + verify, caching one parametrised program per structure."""
 
@@ -98,9 +112,7 @@ class _Certifier:
                  route: str = "fast", progress: Callable[[str], None] | None = None):
         if method not in ("expm", "pwl"):
             raise ParameterError(f"method must be 'expm' or 'pwl', got {method!r}")
-        if isinstance(segments, bool) or not isinstance(segments, (int, np.integer)) \
-                or not 1 <= int(segments) <= 512:
-            raise ParameterError(f"segments must be an integer in [1, 512], got {segments!r}")
+        check_segments(segments)
         g = float(gamma)
         if not math.isfinite(g) or g <= 1.0:
             raise ParameterError(f"gamma must be a finite number > 1, got {gamma!r}")

@@ -292,15 +292,42 @@ def expected_automaton(c: DwellCertificate) -> ClockAutomaton | None:
                            rules=base, graph=g)
 
 
+def used_params(c: DwellCertificate) -> frozenset[str]:
+    """The parameters the certificate's rules read (the rest would be claimed unproved)."""
+    base = str(c.rules).partition("+")[0]
+    if base == "unstable_dwell":
+        return frozenset({"n_stable", "n_unstable", "T_min"})
+    if base in MAPOF_RULES:
+        return frozenset({"T_D1", "T_t"})
+    if base == "dwell_mode_dependent" and isinstance(c.graph, SwitchingGraph):
+        return frozenset(f"T_{m}" for m in c.graph.modes)
+    return frozenset()  # "dwell", "fixed": the value (and the automaton) say it all
+
+
+def _check_params(c: DwellCertificate) -> None:
+    """Every stored parameter is one the rules use (``condition="params"``): the claim
+    printed would otherwise carry a number the inequalities never saw (issue 21)."""
+    if not isinstance(c.params, Mapping):
+        raise _fail("params", f"params must be a mapping, got {type(c.params).__name__}")
+    used = used_params(c)
+    unused = sorted(set(c.params) - used)
+    if unused:
+        raise _fail("params", f"parameter(s) {unused} are not used by the {c.rules!r} rules "
+                    f"(they use {sorted(used) or 'none'}); a certificate may state only "
+                    "what its inequalities prove")
+
+
 def check_claim(c: DwellCertificate) -> None:
     """The automaton verified is exactly the one the rules, graph, parameters and
-    value imply (``condition`` ``"rules"``, ``"graph"``, ``"value"``, ``"quantity"``)."""
+    value imply (``condition`` ``"rules"``, ``"graph"``, ``"value"``, ``"quantity"``),
+    and it carries no parameter its rules do not use (``"params"``)."""
     try:
         want = expected_automaton(c)
     except CertificateError:
         raise
     except MapofError as exc:
         raise _fail("rules", f"the claim does not define valid rules: {exc}") from None
+    _check_params(c)
     if want is not None:
         _check_automaton(c, want)
     _check_bracket(c)

@@ -427,8 +427,15 @@ def _from_dict(cls: type[DwellCertificate], d: Mapping[str, Any]) -> DwellCertif
     if not isinstance(d, Mapping):
         raise CertificateError("malformed certificate: not a JSON object", condition="format")
     fmt = d.get("format", FORMAT)
-    if fmt not in (FORMAT, "mapof_hybrid.DwellCertificate/1"):
-        raise CertificateError(f"unknown certificate format {fmt!r}", condition="format")
+    if fmt == "mapof_hybrid.DwellCertificate/1":
+        raise CertificateError(
+            f"certificate format {fmt!r} (mapof_hybrid 0.1) is no longer accepted: it does "
+            f"not state the rules, graph and parameters it proves; this version reads "
+            f"{FORMAT!r} (recompute with mapof-hybrid certify --json FILE)",
+            condition="format")
+    if fmt != FORMAT:
+        raise CertificateError(f"unknown certificate format {fmt!r}; this version reads "
+                               f"{FORMAT!r}", condition="format")
     aut = _need(d, "automaton", Mapping)
     locs = _need(aut, "locations", list, "automaton")
     edges = _need(aut, "edges", list, "automaton")

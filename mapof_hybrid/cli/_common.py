@@ -281,23 +281,15 @@ def write_report(report: Any, out: Path) -> None:
 
 
 def read_scenario(path: str | Path) -> Any:
-    """A :class:`Scenario` from a JSON file, or :class:`ParameterError`."""
-    from ..errors import ParameterError
-    from ..model.params import Scenario
+    """A :class:`Scenario` from a JSON file, or :class:`ParameterError`.
 
-    try:
-        raw = json.loads(Path(path).read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ParameterError(f"cannot read scenario file {str(path)!r}: {exc}") from None
-    if not isinstance(raw, dict) or not {"start", "target"} <= set(raw):
-        raise ParameterError(
-            f"scenario file {str(path)!r} must be a JSON object with 'start', 'target' and "
-            "optionally 'obstacles', 'start_velocity', 'name'"
-        )
-    return Scenario(
-        start=raw["start"], target=raw["target"], obstacles=raw.get("obstacles", []),
-        start_velocity=raw.get("start_velocity", (0.0, 0.0)), name=raw.get("name", "user"),
-    )
+    Read strictly (:mod:`mapof_hybrid.model.files`): unknown keys, over-long numbers,
+    ``NaN`` and deep nesting are refused with the file's name.
+    """
+    from ..model.files import load_json, scenario_from_dict
+
+    raw = load_json(path, "scenario file")
+    return scenario_from_dict(raw, f"scenario file {str(path)!r}")
 
 
 def fmt_num(x: float, width: int = 9) -> str:

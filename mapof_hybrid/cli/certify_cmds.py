@@ -78,9 +78,15 @@ def _cmd_verify(args: argparse.Namespace) -> int:
             raise CertificateError(f"{path}: certificate {name!r} rejected: {exc}",
                                    status=exc.status, condition=exc.condition) from None
         kind = "exact" if rep.exact else "exact + interval"
-        print(f"{name}: verified ({rep.n_conditions} conditions, {kind}"
-              f"{', modes match the gains' if against is not None else ''})")
-        print(f"  claim: {cert.claim}")
+        if against is None:
+            modes = ("matrices not checked against any gains (pass --gains paper or "
+                     "--k-eta/--k-zeta/--k-d/--k-g to check them)")
+        else:
+            modes = (f"matrices checked against the gains k_eta={against.k_eta!r} "
+                     f"k_zeta={against.k_zeta!r} k_d={against.k_d!r} k_g={against.k_g!r}")
+        print(f"{name}: verified ({rep.n_conditions} conditions, {kind}); {modes}")
+        print(f"  claim: {cert.claim}"
+              + ("" if against is not None else " (for the matrices stored in the file)"))
     return 0
 
 

@@ -29,11 +29,13 @@ __all__ = [
     "Geometry",
     "Mode",
     "RADIUS_RANGE",
+    "START_SPEED_MAX",
     "Scenario",
     "as_point",
     "as_points",
     "as_real_array",
     "check_scenario",
+    "check_types",
 ]
 
 
@@ -133,6 +135,18 @@ def as_points(name: str, value: object) -> NDArray[np.float64]:
     return arr
 
 
+def check_types(**args: tuple[object, type]) -> None:
+    """``ParameterError`` naming the first argument that is not of its type.
+
+    ``check_types(gains=(g, Gains))``: a wrong type at the API (``simulate(sc, G, 'x',
+    DW)``) is named here instead of surfacing as an AttributeError deep inside.
+    """
+    for name, (value, kind) in args.items():
+        if not isinstance(value, kind):
+            raise ParameterError(f"{name} must be a {kind.__module__}.{kind.__qualname__}, "
+                                 f"got {type(value).__name__}: {value!r:.80}")
+
+
 def _point(name: str, value: Iterable[float]) -> tuple[float, float]:
     arr = as_point(name, value)
     return (float(arr[0]), float(arr[1]))
@@ -146,6 +160,13 @@ def _point(name: str, value: Iterable[float]) -> tuple[float, float]:
 #: eigenvalues ``-inf`` and ``+0``), and squares of the gains in Eq. (21)-(28)
 #: overflow.
 GAIN_RANGE: tuple[float, float] = (1e-4, 1e4)
+
+#: Largest supported start speed ``|xi'(0)|`` (m/s); see docs/limits.md. A mode of
+#: stiffness ``k`` keeps ``|xi'|^2 / 2 + k |xi - q|^2 / 2`` non-increasing (Eq. 13,
+#: damping ``k_d > 0``), so the start speed moves the UAV up to ``|v0| / sqrt(k)``
+#: from where it would otherwise go: 1e7 m at this speed and the smallest gain 1e-4,
+#: positions still resolved to 2e-9 m. ``1e300`` overflowed in the closed form.
+START_SPEED_MAX = 1e5
 
 
 @dataclass(frozen=True)
@@ -313,9 +334,15 @@ class Scenario:
     def __post_init__(self) -> None:
         object.__setattr__(self, "start", _point("start", self.start))
         object.__setattr__(self, "target", _point("target", self.target))
-        object.__setattr__(
-            self, "start_velocity", _point("start_velocity", self.start_velocity)
-        )
+        v0 = _point("start_velocity", self.start_velocity)
+        speed = math.hypot(*v0)
+        if speed > START_SPEED_MAX:
+            raise ParameterError(
+                f"start_velocity {v0} has speed {speed:.6g} m/s, outside the supported "
+                f"range [0, {START_SPEED_MAX:g}] m/s (docs/limits.md): the excursion it "
+                "drives, up to |v0| / sqrt(k) m, must stay resolved"
+            )
+        object.__setattr__(self, "start_velocity", v0)
         obs = as_points("obstacles", self.obstacles)
         object.__setattr__(
             self, "obstacles", tuple((float(x), float(y)) for x, y in obs)

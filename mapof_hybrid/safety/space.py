@@ -31,7 +31,6 @@ Archila, Vande Wouwer, Schiffer, Section II (assumptions), Section V-B (Scenario
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -43,7 +42,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..errors import ParameterError
 from ..model import paper
-from ..model.params import Geometry, Scenario, check_scenario
+from ..model.params import START_SPEED_MAX, Geometry, Scenario, check_scenario
 
 __all__ = ["Box", "PRESETS", "SearchSpace", "load_space", "preset_space", "space_from_dict"]
 
@@ -141,9 +140,10 @@ class SearchSpace:
         m = len(self.obstacles)
         n = (m, m) if self.n_obstacles is None else self.n_obstacles
         try:
-            nmin, nmax = (int(v) for v in n)
+            nmin, nmax = (_count(v) for v in n)
         except (TypeError, ValueError):
-            raise ParameterError(f"n_obstacles must be [nmin, nmax], got {n!r}") from None
+            raise ParameterError(f"n_obstacles must be two integers [nmin, nmax], got "
+                                 f"{n!r}") from None
         if not 0 <= nmin <= nmax <= m:
             raise ParameterError(
                 f"n_obstacles must satisfy 0 <= nmin <= nmax <= {m} (the number of "
@@ -151,6 +151,14 @@ class SearchSpace:
             )
         object.__setattr__(self, "n_obstacles", (nmin, nmax))
         object.__setattr__(self, "obstacles", tuple(self.obstacles))
+        vb = self.start_velocity
+        if isinstance(vb, Box):
+            fastest = math.hypot(max(map(abs, vb.x)), max(map(abs, vb.y)))
+            if fastest > START_SPEED_MAX:
+                raise ParameterError(
+                    f"start_velocity box {vb.as_json()} reaches speed {fastest:.6g} m/s, "
+                    f"outside the supported range [0, {START_SPEED_MAX:g}] m/s "
+                    "(docs/limits.md)")
 
     # ------------------------------------------------------------------ coordinates
     def _boxes(self) -> list[tuple[str, Box]]:
@@ -232,6 +240,15 @@ class SearchSpace:
         }
 
 
+def _count(v: Any) -> int:
+    """An integer count: ints (not bools) and integral floats; TypeError/ValueError else."""
+    if isinstance(v, bool) or not isinstance(v, int | float | np.integer):
+        raise TypeError(v)
+    if not (math.isfinite(v) and float(v).is_integer()):
+        raise ValueError(v)
+    return int(v)
+
+
 def _box(name: str, value: Any) -> Box:
     if isinstance(value, Box):
         return value
@@ -283,11 +300,9 @@ def load_space(path: str | Path) -> SearchSpace:
     ParameterError
         Unreadable file, invalid JSON or an invalid space.
     """
-    try:
-        raw = json.loads(Path(path).read_text())
-    except (OSError, ValueError) as exc:  # JSONDecodeError, UnicodeDecodeError
-        raise ParameterError(f"cannot read search space {str(path)!r}: {exc}") from None
-    return space_from_dict(raw)
+    from ..model.files import load_json  # strict: long numbers, NaN, deep nesting refused
+
+    return space_from_dict(load_json(path, "search space"))
 
 
 def _scenario2() -> SearchSpace:

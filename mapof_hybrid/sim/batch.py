@@ -39,14 +39,22 @@ Archila, Vande Wouwer, Schiffer, Eq. (2)-(13), (16)-(19).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import ParameterError
 from ..model.geometry import Reading, Zone, as_reading
-from ..model.params import DwellTimes, Gains, Geometry, Mode, Scenario, check_scenario
+from ..model.params import (
+    DwellTimes,
+    Gains,
+    Geometry,
+    Mode,
+    Scenario,
+    check_scenario,
+    check_types,
+)
 from ..model.partition import Partition
 from ..model.supervisor import Rules, _rules
 from .exact import _check_option, _check_positive, simulate
@@ -237,6 +245,10 @@ def simulate_batch(
     for name, val in (("zeno_switches", zeno_switches), ("max_switches", max_switches)):
         if not isinstance(val, int | np.integer) or val < 2:
             raise ParameterError(f"{name} must be an integer >= 2, got {val!r}")
+    if isinstance(scenarios, Scenario | str | bytes) or not isinstance(scenarios, Iterable):
+        raise ParameterError(f"scenarios must be a sequence of Scenario, got "
+                             f"{type(scenarios).__name__}: {scenarios!r:.80}")
+    check_types(geometry=(geometry, Geometry))
     scs = list(scenarios)
     n = len(scs)
     gl = _per_run("gains", gains, Gains, n)

@@ -67,7 +67,15 @@ from ..errors import ParameterError, SimulationError
 from ..model.forces import control
 from ..model.geometry import Reading, Zone, as_reading, boundaries, virtual_goals, zones_multi
 from ..model.modes import closed_loop_modes
-from ..model.params import DwellTimes, Gains, Geometry, Mode, Scenario, check_scenario
+from ..model.params import (
+    DwellTimes,
+    Gains,
+    Geometry,
+    Mode,
+    Scenario,
+    check_scenario,
+    check_types,
+)
 from ..model.partition import Partition
 from ..model.supervisor import Rules, _rules, earliest_switch_time, initial_state, step
 from .flow import (
@@ -238,10 +246,18 @@ def _check_option(name: str, value: float) -> float:
 _RESOLUTION_FRACTION = 1e-3
 
 
-def _check_resolution(scenario: Scenario, geometry: Geometry, tol_pos: float) -> None:
-    """Refuse a scene whose coordinates are too large for its tolerances (docs/limits.md)."""
+def _check_resolution(scenario: Scenario, geometry: Geometry, tol_pos: float,
+                      gains: Gains | None = None) -> None:
+    """Refuse a scene whose coordinates are too large for its tolerances (docs/limits.md).
+
+    With ``gains``, ``L`` also counts the excursion the start velocity drives in the
+    first mode, at most ``|v0| / sqrt(k)`` (energy bound; ``k`` the smallest stiffness
+    of the stable modes, ``min(k_eta, k_g)``).
+    """
     pts = np.vstack([scenario.xi0, scenario.eta, scenario.zetas])
     L = float(np.max(np.abs(pts))) + geometry.r_d
+    if gains is not None:
+        L += math.hypot(*scenario.start_velocity) / math.sqrt(min(gains.k_eta, gains.k_g))
     res = float(np.finfo(float).eps) * L
     need = _RESOLUTION_FRACTION * min(tol_pos, geometry.r_m)
     if res > need:
@@ -598,6 +614,8 @@ def simulate(
     >>> tr.reached_target, [int(e.to_mode) for e in tr.events]
     (True, [3, 1])
     """
+    check_types(scenario=(scenario, Scenario), gains=(gains, Gains),
+                geometry=(geometry, Geometry), dwell=(dwell, DwellTimes))
     rd, rl = as_reading(reading), _rules(rules)
     if method not in ("exact", "solve_ivp"):
         raise ParameterError(f"method must be 'exact' or 'solve_ivp', got {method!r}")
@@ -608,10 +626,10 @@ def simulate(
     rtol = _check_option("rtol", rtol)
     zeno_window = _check_positive("zeno_window", zeno_window)
     for name, val in (("zeno_switches", zeno_switches), ("max_switches", max_switches)):
-        if not isinstance(val, int | np.integer) or val < 2:
+        if not isinstance(val, int | np.integer) or isinstance(val, bool) or val < 2:
             raise ParameterError(f"{name} must be an integer >= 2, got {val!r}")
     check_scenario(scenario, geometry, allow_close_obstacles=allow_close_obstacles)
-    _check_resolution(scenario, geometry, tol_pos)
+    _check_resolution(scenario, geometry, tol_pos, gains)
     # the problem data do not depend on the start: cached across the starts of a sweep
     key = replace(scenario, start=(0.0, 0.0), start_velocity=(0.0, 0.0), name="")
     prob = _problem(key, gains, geometry, rd, tol_pos, tol_vel)

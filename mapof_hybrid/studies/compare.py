@@ -22,7 +22,7 @@ from typing import Any
 
 from ..errors import ParameterError
 from ..model import paper
-from ..model.params import Gains, Geometry, Mode
+from ..model.params import Gains, Geometry, Mode, check_types
 
 __all__ = ["DwellComparison", "compare_dwell_times"]
 
@@ -97,6 +97,18 @@ def _time(name: str, value: float) -> float:
     return v
 
 
+def _length(name: str, value: float) -> float:
+    if isinstance(value, str | bytes | bool):
+        raise ParameterError(f"{name} must be a length in m, got {value!r}")
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be a length in m, got {value!r}") from None
+    if not (math.isfinite(v) and v > 0.0):
+        raise ParameterError(f"{name} must be a finite length > 0 m, got {value!r}")
+    return v
+
+
 def _check_growth(gains: Gains, T_t: float) -> None:
     """Refuse a ``T_t`` for which ``e^{A_4 T_t}`` (Eq. 22) is not a finite float."""
     from ..bounds.expbounds import spectral_abscissa
@@ -158,15 +170,25 @@ def compare_dwell_times(
         Bad times or gains.
     """
     from ..bounds.dwell import dwell_report
+    from ..certify.certifier import ROUTES, check_segments
     from ..certify.lmi import min_dwell_time, min_recovery_dwell
     from ..model.modes import block_matrix
 
+    # every argument checked before the first (minutes-long) stage runs
     geometry = paper.GEOMETRY if geometry is None else geometry
+    check_types(gains=(gains, Gains), geometry=(geometry, Geometry))
+    segments = check_segments(segments)
+    if rules not in ("corollary1", "theorem1", "eq11"):
+        raise ParameterError(f"rules must be 'corollary1', 'theorem1' or 'eq11', got {rules!r}")
+    if route not in ROUTES:
+        raise ParameterError(f"route must be one of {ROUTES}, got {route!r}")
+    if progress is not None and not callable(progress):
+        raise ParameterError(f"progress must be callable or None, got {progress!r}")
     T_t = paper.T_T if T_t is None else _time("T_t", T_t)
     T_D1_used = paper.DWELL.T_D1 if T_D1 is None else _time("T_D1", T_D1)
     _check_growth(gains, T_t)
-    rho = paper.RHO if rho is None else rho
-    mu = paper.MU_MIN if mu is None else mu
+    rho = paper.RHO if rho is None else _length("rho", rho)
+    mu = paper.MU_MIN if mu is None else _length("mu", mu)
     rep = dwell_report(gains, geometry, rho, mu, T_t=T_t).by_label
     pap, tig = rep.get("paper"), rep.get("tight")
     stable = {m: block_matrix(gains, m) for m in (1, 2, 3)}

@@ -24,7 +24,7 @@ def test_verify_saved_certificate(cert_file, capsys):
     out = capsys.readouterr().out
     assert "verified" in out and "corollary1" in out
     assert main(["certify", "--verify", str(cert_file), "--gains", "paper"]) == 0
-    assert "modes match the gains" in capsys.readouterr().out
+    assert "matrices checked against the gains k_eta=3.77" in capsys.readouterr().out
 
 
 def test_verify_rejects_other_gains_and_tampering(cert_file, tmp_path, capsys):
