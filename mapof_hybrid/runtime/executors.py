@@ -6,7 +6,8 @@ task order. The same call runs
 
 * in this process (``workers=1``, the default: no pickling, easiest to debug);
 * on a local process pool (``workers=N``; :class:`concurrent.futures.ProcessPoolExecutor`
-  with the ``spawn`` start method, safe with threads and on every OS);
+  with the ``spawn`` start method, safe with threads and on every OS; a worker exits on
+  its own when its parent dies, even by ``kill -9``);
 * on a dask.distributed cluster: an existing one (``scheduler="tcp://host:8786"``; its
   workers must be able to import ``fn``'s module) or a :class:`~distributed.LocalCluster`
   of ``workers`` processes (``dask=True``). dask is imported only there (the optional
@@ -71,6 +72,45 @@ def _worker_env() -> Iterator[None]:
                 os.environ[k] = prev
 
 
+#: Exit status of a pool worker whose parent died (EX_SOFTWARE).
+_ORPHAN_EXIT = 70
+
+#: Seconds between two looks at ``os.getppid()`` where no parent sentinel exists.
+_PARENT_POLL = 0.5
+
+
+def _exit_when_orphaned(parent_pid: int) -> None:
+    """Pool worker initializer: a daemon thread ends this worker when its parent dies.
+
+    A worker blocked on the pool's call queue never sees its parent go (issue 21:
+    ``kill -9`` of ``sweep --workers 2`` left both workers alive and idle; every worker
+    holds both ends of the queue's pipe, so no EOF arrives). The thread waits on
+    :func:`multiprocessing.parent_process`'s sentinel (a pipe whose other end only the
+    parent holds, ready when the parent exits, on POSIX and Windows); without one it
+    polls ``os.getppid()``, which changes when the parent dies (POSIX re-parenting).
+    ``os._exit`` then ends the worker at once (nothing of its state is worth saving: the
+    results it had not returned are lost with the parent anyway).
+    """
+    import multiprocessing
+    import threading
+    import time
+
+    parent = multiprocessing.parent_process()
+    sentinel = getattr(parent, "sentinel", None)
+
+    def watch() -> None:
+        if sentinel is not None:
+            from multiprocessing.connection import wait
+
+            wait([sentinel])
+        else:
+            while os.getppid() == parent_pid:
+                time.sleep(_PARENT_POLL)
+        os._exit(_ORPHAN_EXIT)
+
+    threading.Thread(target=watch, name="mapof-parent-watchdog", daemon=True).start()
+
+
 def _in_process(fn: Callable[[Task], Any], chunks: list[list[Task]]) -> Iterator[Pairs]:
     for c in chunks:
         yield _run_chunk(fn, c)
@@ -82,7 +122,8 @@ def _pool(fn: Callable[[Task], Any], chunks: list[list[Task]], workers: int) -> 
 
     with _worker_env():
         ex = ProcessPoolExecutor(max_workers=min(workers, len(chunks)),
-                                 mp_context=multiprocessing.get_context("spawn"))
+                                 mp_context=multiprocessing.get_context("spawn"),
+                                 initializer=_exit_when_orphaned, initargs=(os.getpid(),))
         try:
             futs = [ex.submit(_run_chunk, fn, c) for c in chunks]
             for f in as_completed(futs):

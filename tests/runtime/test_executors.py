@@ -150,3 +150,57 @@ def test_missing_dask_is_a_clear_error(monkeypatch):
     monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed -> ImportError
     with pytest.raises(MapofError, match=r"pip install 'mapof_hybrid\[distributed\]'"):
         run_tasks(rt_tasks.draw, rt_tasks.study(2, 0.0), workers=2, dask=True)
+
+
+def _children(pid: int) -> dict[int, str]:
+    """``{pid: cmdline}`` of the live (non-zombie) children of ``pid`` (Linux /proc)."""
+    out = {}
+    for d in Path("/proc").iterdir():
+        if not d.name.isdigit():
+            continue
+        try:
+            stat = (d / "stat").read_text()
+            cmd = (d / "cmdline").read_bytes().replace(b"\0", b" ").decode()
+        except OSError:
+            continue
+        fields = stat.rsplit(")", 1)[1].split()
+        if int(fields[1]) == pid and fields[0] != "Z":
+            out[int(d.name)] = cmd
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return False
+    return stat.rsplit(")", 1)[1].split()[0] != "Z"
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc")
+def test_pool_workers_exit_when_their_parent_is_killed():
+    # issue 21: kill -9 of `sweep --workers 2` left both pool workers alive and idle
+    env = {**os.environ, "PYTHONPATH": f"{ROOT}{os.pathsep}{HERE}"}
+    code = ("import rt_tasks; from mapof_hybrid.runtime import run_tasks; "
+            "run_tasks(rt_tasks.draw, rt_tasks.study(40, 0.5), workers=2)")
+    proc = subprocess.Popen([sys.executable, "-c", code], env=env, start_new_session=True)
+    workers: dict[int, str] = {}
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and len(workers) < 2:
+            workers = {p: c for p, c in _children(proc.pid).items() if "spawn_main" in c}
+            time.sleep(0.1)
+        assert len(workers) == 2, f"expected two pool workers, found {workers}"
+        time.sleep(1.0)  # both busy with tasks or waiting on the queue
+        os.kill(proc.pid, signal.SIGKILL)  # the parent only, not its process group
+        proc.wait(timeout=30)
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline and any(_alive(p) for p in workers):
+            time.sleep(0.1)
+        left = [p for p in workers if _alive(p)]
+        assert not left, f"pool workers {left} outlived their parent"
+    finally:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)  # whatever is left (the test then failed)
+        except ProcessLookupError:
+            pass
