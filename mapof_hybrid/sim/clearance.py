@@ -311,6 +311,9 @@ def trajectory_clearance(tr: HybridTrajectory) -> Clearance:
     >>> c.obstacle, c.robustness() > 0
     (0, True)
     """
+    if not isinstance(tr, HybridTrajectory):
+        raise ParameterError(f"tr must be a HybridTrajectory (from simulate), got "
+                             f"{type(tr).__name__}: {tr!r:.80}")
     per, times = [], []
     for zeta in tr.scenario.zetas:
         best = (math.inf, 0.0)
