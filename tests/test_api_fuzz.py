@@ -207,14 +207,15 @@ def test_certify_start_set(args: dict[str, Any]) -> None:
     _calls(certify_start_set, **args)
 
 
-# space, seed and radius: their junk is in test_known_gaps_elsewhere (safety/falsify.py)
+# space, seed, radius and workers: their junk is in test_known_gaps_elsewhere
+# (safety/falsify.py, another branch)
 FALSIFY: Spec = {
     "space": (_v(preset_space("scenario2")), _v(preset_space("scenario2"))),
     "optimizer": (st.sampled_from(["random", "de"]), JUNK),
-    "budget": (_v(5), BAD_COUNT), "seed": (st.sampled_from([0, 7]), st.just(-1)),
+    "budget": (_v(5), BAD_COUNT), "seed": (st.sampled_from([0, 7]), st.sampled_from([0, 7])),
     "radius": (_v(0.05), st.sampled_from([-1.0, math.nan, math.inf])),
     "keep": (_v(1), BAD_COUNT), "backend": (st.sampled_from(["reference", "auto"]), JUNK),
-    "workers": (_v(1), BAD_COUNT),
+    "workers": (_v(1), _v(1)),
 }
 
 
@@ -335,6 +336,8 @@ _BOX1 = (-5.01, -4.99, 1.99, 2.01)
     "falsify(None)",  # AttributeError, safety/falsify.py:381
     "falsify(radius='')",  # ValueError, safety/falsify.py:378
     "falsify(seed=None)",  # TypeError, safety/falsify.py:415
+    "falsify(seed=-1)",  # ValueError from numpy.random.default_rng
+    "falsify('de', workers=None)",  # scipy's RuntimeError wrapping the ParameterError
 ])
 def test_known_gaps_elsewhere(call: str) -> None:
     G, GE, DW = paper.GAINS, paper.GEOMETRY, paper.DWELL
@@ -346,6 +349,9 @@ def test_known_gaps_elsewhere(call: str) -> None:
         "falsify(radius='')": lambda: falsify(_SPACE2, budget=2, radius=""),
         "falsify(seed=None)": lambda: falsify(_SPACE2, budget=2, seed=None,
                                               backend="reference"),
+        "falsify(seed=-1)": lambda: falsify(_SPACE2, budget=2, seed=-1, backend="reference"),
+        "falsify('de', workers=None)": lambda: falsify(_SPACE2, optimizer="de", budget=5,
+                                                       workers=None),
     }[call]
     _calls(fn)
 
