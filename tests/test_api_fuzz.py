@@ -1,3 +1,4 @@
+# mypy: disable-error-code="arg-type"
 """Fuzz round over the public API's entry points (issue 21): only the package's errors.
 
 Every entry point gets, argument by argument, either a valid value or junk (``None``,
