@@ -334,7 +334,8 @@ def transient_bound(A: ArrayLike, c: float) -> TransientBound:
     Raises
     ------
     ParameterError
-        Non-square, empty, complex or non-finite ``A``; non-finite ``c``.
+        Non-square, empty, ragged, complex, non-numeric or non-finite ``A``;
+        non-finite or non-numeric ``c`` (strings and booleans included).
 
     Notes
     -----

@@ -223,7 +223,8 @@ def simulate_batch(
     ------
     ParameterError
         As :func:`~mapof_hybrid.sim.exact.simulate` (the message names the scenario's
-        index), or gains/dwell sequences of the wrong length.
+        index), ``scenarios`` not a sequence of Scenario, or gains/dwell sequences of
+        the wrong length.
 
     Examples
     --------

@@ -302,6 +302,11 @@ def trajectory_clearance(tr: HybridTrajectory) -> Clearance:
     -------
     Clearance
 
+    Raises
+    ------
+    ParameterError
+        ``tr`` is not a HybridTrajectory, or was simulated with ``method="solve_ivp"``.
+
     Examples
     --------
     >>> from mapof_hybrid import paper

@@ -600,9 +600,11 @@ def simulate(
     Raises
     ------
     ParameterError
-        Bad scenario (start inside a security radius, target within ``r_d`` of an
-        obstacle, ...), coordinates so large that positions are resolved to more
-        than 1e-3 of ``min(tol_pos, r_m)``, an option outside its supported range
+        An argument of the wrong type (the message names it), a bad scenario (start
+        inside a security radius, target within ``r_d`` of an obstacle, ...),
+        coordinates (plus the excursion ``|v0| / sqrt(min(k_eta, k_g))`` of the start
+        velocity) so large that positions are resolved to more than 1e-3 of
+        ``min(tol_pos, r_m)``, an option outside its supported range
         (:data:`OPTION_RANGES`: ``horizon`` in [1e-9, 1e12] s, ``tol_pos``,
         ``tol_vel`` in [1e-9, 1e9], ``peek`` in [1e-12, 1e-4] s, ``rtol`` in
         [1e-13, 1e-2]), unknown method, reading or rules.

@@ -167,7 +167,8 @@ def compare_dwell_times(
     CertificateError
         If a solver fails in a way the bisection cannot absorb.
     ParameterError
-        Bad times or gains.
+        Bad times, lengths, gains or geometry (wrong type), ``segments`` outside
+        [1, 512], unknown ``rules`` or ``route``: all checked before the first stage.
     """
     from ..bounds.dwell import dwell_report
     from ..certify.certifier import ROUTES, check_segments
