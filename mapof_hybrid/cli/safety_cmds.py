@@ -7,14 +7,12 @@ Each sub-command is a pair ``(_add_x(subparsers), _cmd_x(args) -> int)`` in
 from __future__ import annotations
 
 import argparse
-import math
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
 from ..errors import MapofError
-from ._common import add_gain_arguments, gains_from_args, read_scenario, write_json
-from ._progress import add_quiet_argument, progress_bar
+from ._common import add_gain_arguments, gains_from_args, write_json
+from .safety_certify import _add_certify, _cmd_certify
 from .safety_falsify import _add_falsify, _cmd_falsify
 
 __all__ = ["COMMANDS", "SUBCOMMANDS"]
@@ -48,73 +46,6 @@ def _cmd_limits(args: argparse.Namespace) -> int:
     if args.json:
         write_json(args.json, lim.as_dict())
         print(f"JSON written to {args.json}")
-    return 0
-
-
-def _add_certify(sub: Any) -> None:
-    p = sub.add_parser(
-        "certify",
-        help="prove (or refute with a counterexample) that every start of a box keeps "
-        "clearance above the radius: exact runs of sub-box centres plus an exact tube",
-    )
-    p.add_argument("--scenario", required=True, metavar="FILE.json",
-                   help="target and obstacles (its start is ignored)")
-    p.add_argument("--start-box", required=True, nargs=4, type=float,
-                   metavar=("XMIN", "XMAX", "YMIN", "YMAX"))
-    p.add_argument("--velocity-box", nargs=4, type=float, default=None,
-                   metavar=("VXMIN", "VXMAX", "VYMIN", "VYMAX"))
-    p.add_argument("--radius", type=float, default=0.05, metavar="R",
-                   help="collision radius, m (default 0.05: Section V's mu)")
-    p.add_argument("--reading", choices=["literal", "corrected", "minimal"], default="corrected")
-    p.add_argument("--rules", choices=["theorem", "corollary"], default="corollary")
-    p.add_argument("--horizon", type=float, default=60.0, metavar="SECONDS")
-    p.add_argument("--max-boxes", type=int, default=2000, help="budget of sub-boxes (2000)")
-    p.add_argument("--max-depth", type=int, default=12, help="largest number of halvings (12)")
-    add_gain_arguments(p)
-    p.add_argument("--json", metavar="FILE", help="write the verdict as JSON")
-    p.add_argument("--plot", metavar="FILE.png", help="sub-boxes and the centre's run")
-    add_quiet_argument(p)
-
-
-def _cmd_certify(args: argparse.Namespace) -> int:
-    from ..model import paper
-    from ..safety.certify import certify_start_set
-
-    sc = read_scenario(args.scenario)
-    gains = gains_from_args(args)
-    with progress_bar(args, None, "safety certify", unit="box") as advance:
-        cert = certify_start_set(
-            sc, gains, paper.GEOMETRY, paper.DWELL, args.start_box, args.velocity_box,
-            radius=args.radius, reading=args.reading, rules=args.rules, horizon=args.horizon,
-            max_depth=args.max_depth, max_boxes=args.max_boxes, progress=advance,
-        )
-    lb = cert.clearance_lower_bound
-    print(f"safety certify {args.scenario}: start box {args.start_box}"
-          + (f", velocity box {args.velocity_box}" if args.velocity_box else "")
-          + f", radius {cert.radius:g} m")
-    print(f"  verdict {cert.verdict}: {cert.boxes} boxes, clearance lower bound "
-          f"{'-' if lb is None else f'{lb:.4f} m'}, smallest simulated clearance "
-          f"{cert.sampled_min:.4f} m, claim up to "
-          f"{'the end of every run' if math.isinf(cert.t_claim) else f'{cert.t_claim:g} s'}")
-    if cert.counterexample is not None:
-        ce = cert.counterexample
-        print(f"  counterexample: start {ce.start} velocity {ce.start_velocity}")
-    if args.json:
-        write_json(args.json, cert.as_dict())
-        print(f"JSON written to {args.json}")
-    if args.plot:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        from ..report.safety import plot_certificate
-
-        fig = plot_certificate(cert, sc, gains)
-        Path(args.plot).parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(args.plot, dpi=120)
-        plt.close(fig)
-        print(f"figure written to {args.plot}")
     return 0
 
 
