@@ -123,8 +123,8 @@ def _region(args: argparse.Namespace) -> tuple[Any, tuple[float, ...], tuple[flo
                          "--preset scenario2 or --space FILE")
     for label, b in (("--start-box", pb), ("--velocity-box", vb)):
         if not all(math.isfinite(x) for x in b) or b[0] > b[1] or b[2] > b[3]:
-            raise MapofError(f"{label} needs finite values with min <= max on each axis, "
-                             f"got {list(b)}")
+            raise MapofError(f"{label.lstrip('-').replace('-', '_')} {list(b)}: needs finite "
+                             "values with min <= max on each axis")
     lo = (pb[0], pb[2], vb[0], vb[2])
     hi = (pb[1], pb[3], vb[1], vb[3])
     return sc, lo, hi, name

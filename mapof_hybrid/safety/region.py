@@ -211,9 +211,8 @@ def _split_axis(lo: Box4, hi: Box4, region: tuple[Box4, Box4], hint: int | None,
     if hint is not None and w[hint] >= min_width and w[hint] > 0:
         return hint
     rw = [b - a for a, b in zip(*region, strict=True)]
-    rel = [w[i] / rw[i] if rw[i] > 0 else -1.0 for i in range(4)]
-    i = max(range(4), key=lambda k: (rel[k], -k))
-    return i if rel[i] > 0 and w[i] >= min_width else None
+    cands = [i for i in range(4) if rw[i] > 0 and w[i] > 0 and w[i] >= min_width]
+    return max(cands, key=lambda k: (w[k] / rw[k], -k)) if cands else None
 
 
 def _halves(lo: Box4, hi: Box4, i: int) -> list[tuple[Box4, Box4]]:
@@ -256,10 +255,10 @@ class _Runner:
             self.done.update(pairs)
         return [self.done[t["key"]] for t in tasks]
 
-    def close(self) -> None:
+    def close(self, finished: bool) -> None:
         if self.store is not None:
             self.store.close()
-        if self.path is not None:  # partial files of rounds merged before a kill
+        if finished and self.path is not None:  # partials of rounds merged before a kill
             for p in self.path.parent.glob(f"{self.path.name}.*.part.jsonl"):
                 p.unlink(missing_ok=True)
 
@@ -283,7 +282,7 @@ def certify_region(
     store: str | Path | None = None,
     progress: Callable[[int], None] | None = None,
     reading: Reading | str = Reading.CORRECTED,
-    samples: int = 4,
+    samples: int | None = 4,
     leaf: Callable[..., BoxBound] | None = None,
 ) -> RegionMap:
     """Map a region of starts into safe / unsafe / mixed / unknown leaves.
@@ -317,9 +316,10 @@ def certify_region(
     progress : callable, optional
         ``progress(n)``: ``n`` more boxes (or sampled leaves) done.
     reading : Reading or str, default CORRECTED
-    samples : int, default 4
+    samples : int or None, default 4
         Seeded uniform starts sampled in each undecided or unsafe leaf, besides its
-        centre and corners (0: centre and corners only).
+        centre and corners (0: centre and corners only; None: no exact runs at all, so
+        no witnesses, no ``mixed`` and no counterexample).
     leaf : callable, optional
         A leaf method in place of ``method``, with :func:`certify_leaf`'s signature
         (without ``method``), defined at module top level.
@@ -350,8 +350,9 @@ def certify_region(
         raise ParameterError(f"min_width must be finite and > 0, got {min_width!r}")
     if max_depth is not None and not (isinstance(max_depth, int) and max_depth >= 0):
         raise ParameterError(f"max_depth must be an integer >= 0 or None, got {max_depth!r}")
-    if not (isinstance(samples, int) and not isinstance(samples, bool) and samples >= 0):
-        raise ParameterError(f"samples must be an integer >= 0, got {samples!r}")
+    if samples is not None and not (
+            isinstance(samples, int) and not isinstance(samples, bool) and samples >= 0):
+        raise ParameterError(f"samples must be an integer >= 0 or None, got {samples!r}")
     rl, rd = _rules(rules), as_reading(reading)
     if not isinstance(rd, Reading):
         raise ParameterError(f"reading must be a Reading, got {reading!r}")
@@ -367,11 +368,13 @@ def certify_region(
     fp = fingerprint({"problem": prob, "region": [list(a), list(b)]})
     rs = RegionStore(path, fp, lname or method) if path is not None else None
     runner = _Runner(rs, path, executor or {}, progress)
+    finished = False
     try:
         final, boxes = _drive(runner, prob, region, max_boxes, min_width, max_depth, r, hz)
         leaves = _sample(runner, prob, final)
+        finished = True
     finally:
-        runner.close()
+        runner.close(finished)
     return _assemble(scenario, leaves, boxes, region, r, rl.value, lname or method)
 
 
@@ -407,7 +410,8 @@ def _drive(runner: _Runner, prob: dict[str, Any], region: tuple[Box4, Box4], max
 def _sample(runner: _Runner, prob: dict[str, Any],
             final: list[tuple[Box4, Box4, BoxBound | None, Label, float]]) -> list[Leaf]:
     """Exact runs in every leaf not proved safe: witnesses, mixed labels."""
-    idx = [i for i, f in enumerate(final) if f[3] is not Label.SAFE]
+    idx = [] if prob["samples"] is None else [
+        i for i, f in enumerate(final) if f[3] is not Label.SAFE]
     tasks = [{"key": "sample " + box_key(final[i][0], final[i][1]), "kind": "sample",
               "lo": list(final[i][0]), "hi": list(final[i][1]), "problem": prob} for i in idx]
     got = dict(zip(idx, runner.run(tasks), strict=True))

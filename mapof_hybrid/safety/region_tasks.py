@@ -47,7 +47,7 @@ LeafFn = Callable[..., BoxBound]
 def problem_dict(
     scenario: Scenario, gains: Gains, geometry: Geometry, dwell: DwellTimes, *,
     rules: Rules, reading: Reading, radius: float, horizon: float, method: str,
-    leaf: str | None, samples: int,
+    leaf: str | None, samples: int | None,
 ) -> dict[str, Any]:
     """The JSON form of everything a task's result depends on (but the box)."""
     return {
