@@ -48,7 +48,7 @@ def _add_certify(sub: Any) -> None:
         "'Region maps'): adaptive splitting, a leaf method per box (set-based or the exact "
         "tube), exact runs for counterexamples.",
     )
-    p._negative_number_matcher = _NEGATIVE_NUMBER  # type: ignore[attr-defined]
+    p._negative_number_matcher = _NEGATIVE_NUMBER
     src = p.add_mutually_exclusive_group()
     src.add_argument("--scenario", metavar="FILE.json", type=input_file,
                      help="target and obstacles (its start is ignored); needs --start-box")

@@ -267,7 +267,8 @@ def build_report(
         from .safety import safety_section
 
         text, d = safety_section(gains, geometry, dwell, scenario=scenario, quick=quick,
-                                 progress=say)
+                                 progress=say,
+                                 figures=figs if figures and "figures" in sections else None)
         parts.append(text)
         data["safety"] = d
     if figures and "figures" in sections:

@@ -9,7 +9,7 @@ Archila, Vande Wouwer, Schiffer, Section V (mu = 5 cm), Section V-B (Scenario 2)
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from ..safety.region import Label, RegionMap
 
@@ -50,6 +50,7 @@ def plot_region_map(rmap: RegionMap, ax: Axes | None = None, title: str | None =
     ex = max(X1 - X0, Y1 - Y0, 1e-9) * 1e-3  # draw zero-width leaves as thin strips
     for lf in rmap.leaves:
         (x0, y0, _, _), (x1, y1, _, _) = lf.lo, lf.hi
+        fc: Any
         if lf.label is Label.SAFE and lf.clearance_lower_bound is not None:
             fc = cmap(0.25 + 0.75 * norm(lf.clearance_lower_bound))
         else:
@@ -64,13 +65,14 @@ def plot_region_map(rmap: RegionMap, ax: Axes | None = None, title: str | None =
     ax.set_xlim(X0 - ex, X1 + ex)
     ax.set_ylim(Y0 - ex, Y1 + ex)
     fr = rmap.area_fractions
-    handles = [Patch(fc=cmap(0.8), ec="k", label=f"safe {fr['safe']:.1%}")]
+    handles: list[Any] = [Patch(fc=cmap(0.8), ec="k", label=f"safe {fr['safe']:.1%}")]
     handles += [Patch(fc=c, ec="k", label=f"{lab.value} {fr[lab.value]:.1%}")
                 for lab, c in LABEL_COLOURS.items()]
     if ce is not None:
         handles.append(plt.Line2D([], [], ls="", marker="o", mfc="none", mec="k",
                                   label="counterexample"))
-    ax.legend(handles=handles, fontsize=7, loc="best")
+    ax.legend(handles=handles, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.09),
+              ncol=3, frameon=False)
     if safe:
         sm = cm.ScalarMappable(norm=norm, cmap=cmap)
         fig.colorbar(sm, ax=ax, label="certified clearance of safe leaves (m)", shrink=0.8)

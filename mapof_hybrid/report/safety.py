@@ -42,8 +42,11 @@ def safety_section(
     scenario: Scenario | None = None,
     quick: bool = False,
     progress: Callable[[str], None] | None = None,
+    figures: dict[str, Any] | None = None,
 ) -> tuple[str, dict[str, Any]]:
-    """Markdown and data of the safety section: limits, and a start-box certificate."""
+    """Markdown and data of the safety section: limits, a start-box certificate, and the
+    region maps of Scenario 2 (:func:`mapof_hybrid.report.safety_region.region_maps`;
+    their figures are added to ``figures`` when it is given)."""
     from ..safety.certify import certify_start_set
     from ..safety.limits import safety_limits
 
@@ -81,6 +84,14 @@ def safety_section(
     ]
     data = {"limits": lim.as_dict(), "radius": R, "start_box": list(box),
             "certificate": cert.as_dict()}
+    from .safety_region import region_maps
+
+    rtext, rdata, rfigs = region_maps(gains, geometry, dwell, quick=quick,
+                                      figures=figures is not None, progress=say)
+    text += ["", rtext]
+    data["region_maps"] = rdata
+    if figures is not None:
+        figures.update(rfigs)
     return "\n".join(text), data
 
 

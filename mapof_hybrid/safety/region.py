@@ -424,7 +424,7 @@ def _sample(runner: _Runner, prob: dict[str, Any],
             label = Label.MIXED
         leaves.append(Leaf(lo, hi, label, None if bd is None else bd.clearance_lower_bound,
                            None if bd is None else bd.clearance_upper_bound, t,
-                           wu, ws, "" if bd is None else bd.reason))  # type: ignore[arg-type]
+                           wu, ws, "" if bd is None else bd.reason))
     return leaves
 
 

@@ -69,7 +69,7 @@ def check_box(lo: Sequence[float], hi: Sequence[float]) -> tuple[Box4, Box4]:
 def set_method_available() -> bool:
     """Whether the set-based leaf method :func:`mapof_hybrid.reach.box_bound` exists."""
     try:
-        from ..reach import box_bound  # noqa: F401
+        from ..reach import box_bound  # type: ignore[attr-defined,unused-ignore]  # noqa: F401
     except ImportError:
         return False
     return True
@@ -148,7 +148,7 @@ def certify_leaf(
                          horizon=horizon, reading=reading)
     if method == "set":
         try:
-            from ..reach import box_bound
+            from ..reach import box_bound  # type: ignore[attr-defined,unused-ignore]
         except ImportError:
             raise MapofError("the set-based leaf method (mapof_hybrid.reach.box_bound) is not "
                              "available in this version; use method 'tube' "

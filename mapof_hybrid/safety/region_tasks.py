@@ -83,7 +83,7 @@ def resolve_leaf(name: str) -> LeafFn:
             obj = getattr(obj, part)
     except (ImportError, AttributeError) as exc:
         raise MapofError(f"cannot import the leaf method {name!r}: {exc}") from None
-    return obj  # type: ignore[no-any-return]
+    return obj  # type: ignore[no-any-return,unused-ignore]
 
 
 def box_key(lo: Sequence[float], hi: Sequence[float]) -> str:
@@ -94,7 +94,7 @@ def box_key(lo: Sequence[float], hi: Sequence[float]) -> str:
 
 def _unpack(p: dict[str, Any]) -> tuple[Scenario, Gains, Geometry, DwellTimes]:
     obs = tuple(tuple(o) for o in p["obstacles"])
-    sc = Scenario(start=(0.0, 0.0), target=tuple(p["target"]), obstacles=obs,  # type: ignore[arg-type]
+    sc = Scenario(start=(0.0, 0.0), target=tuple(p["target"]), obstacles=obs,  # type: ignore[arg-type,unused-ignore]
                   name=p["name"])
     return sc, Gains(**p["gains"]), Geometry(**p["geometry"]), DwellTimes(**p["dwell"])
 
@@ -156,7 +156,7 @@ def _sample_task(task: dict[str, Any]) -> dict[str, Any]:
     runs: list[tuple[float, tuple[float, ...], bool]] = []
     if scs:
         try:
-            res = simulate_batch(scs, g, geo, dw, **opts)  # type: ignore[arg-type]
+            res = simulate_batch(scs, g, geo, dw, **opts)
             runs = [(min(x.clearance, default=math.inf), s, x.fallback)
                     for x, s in zip(res, starts, strict=True)]
         except MapofError:
@@ -168,7 +168,7 @@ def _sample_task(task: dict[str, Any]) -> dict[str, Any]:
             if not exact:
                 st = replace(sc, start=(s[0], s[1]), start_velocity=(s[2], s[3]), name="start")
                 try:
-                    d = trajectory_clearance(simulate(st, g, geo, dw, **opts)).distance  # type: ignore[arg-type]
+                    d = trajectory_clearance(simulate(st, g, geo, dw, **opts)).distance
                 except MapofError:
                     continue
             if (d < r) == bad:

@@ -39,7 +39,8 @@ def test_certify_proved_json_and_plot(tmp_path, capsys):
     f = _scenario_file(tmp_path, paper.SCENARIO_1)
     out, png = tmp_path / "c.json", tmp_path / "c.png"
     assert main(["safety", "certify", "--scenario", f, "--start-box", "-5.005", "-4.995",
-                 "1.995", "2.005", "--method", "tube", "--json", str(out), "--plot", str(png), "--quiet"]) == 0
+                 "1.995", "2.005", "--method", "tube", "--json", str(out), "--plot", str(png),
+                 "--quiet"]) == 0
     data = json.loads(out.read_text())
     assert set(data) >= {"verdict", "clearance_lower_bound", "counterexample", "boxes"}
     assert data["verdict"] == "proved" and data["counterexample"] is None
@@ -52,7 +53,8 @@ def test_certify_counterexample_replays_with_simulate(tmp_path, capsys):
     f = _scenario_file(tmp_path, paper.SCENARIO_2)
     out = tmp_path / "c.json"
     assert main(["safety", "certify", "--scenario", f, "--start-box", "-5.05", "-4.95",
-                 "-0.05", "0.05", "--method", "tube", "--max-boxes", "2", "--json", str(out), "--quiet"]) == 0
+                 "-0.05", "0.05", "--method", "tube", "--max-boxes", "2", "--json", str(out),
+                 "--quiet"]) == 0
     data = json.loads(out.read_text())
     assert data["verdict"] == "violated"
     ce = tmp_path / "ce.json"
