@@ -1,0 +1,79 @@
+"""Region certification, both leaf methods in one run: sub-boxes and time, and their ratio.
+
+Run: ``python benchmarks/bench_region.py [--region-boxes N] [--tube-boxes N] [--workers N]``
+(prints; no assertions). Cases: Scenario 1's start boxes of half-width 0.1, 0.25 and
+0.5 m (at rest, around (-5, 2); issue 19's table) and Section V-B's start region of
+Scenario 2 (x in [-7, -3], y in [-7, 9] at rest), each with ``--method set`` and
+``--method tube`` under the paper's rules (COROLLARY), same budget per case. For each:
+verdict, boxes examined, the area fractions (safe / unknown), CPU-ish wall time, and the
+ratio tube / set of boxes and of time. The set method is
+:func:`mapof_hybrid.reach.box_bound`; where it is not installed its rows say so and the
+tube runs alone. ``--quick`` keeps the 0.1 m box and a small region budget only.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+from mapof_hybrid import paper
+from mapof_hybrid.safety.region import certify_region
+from mapof_hybrid.safety.region_leaf import set_method_available
+from mapof_hybrid.safety.space import preset_space
+
+
+def _cases(quick: bool) -> list[tuple[str, object, tuple, tuple]]:
+    x, y = paper.SCENARIO_1.start
+    out = []
+    for hw in (0.1,) if quick else (0.1, 0.25, 0.5):
+        out.append((f"scenario1 +-{hw:g} m", paper.SCENARIO_1, (x - hw, y - hw, 0.0, 0.0),
+                    (x + hw, y + hw, 0.0, 0.0)))
+    sp = preset_space("scenario2")
+    sc = sp.decode([0.5] * sp.dim, name="scenario2")
+    out.append(("scenario2 region", sc, (sp.start.x[0], sp.start.y[0], 0.0, 0.0),
+                (sp.start.x[1], sp.start.y[1], 0.0, 0.0)))
+    return out
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--box-boxes", type=int, default=2000, help="budget of the boxes (2000)")
+    p.add_argument("--region-boxes", type=int, default=400,
+                   help="budget of the region (400; the done-when run of issue 19 is "
+                   "unlimited in practice: pass 100000 with the set method)")
+    p.add_argument("--workers", type=int, default=1)
+    p.add_argument("--quick", action="store_true")
+    args = p.parse_args()
+    methods = ["set", "tube"] if set_method_available() else ["tube"]
+    if "set" not in methods:
+        print("set method: mapof_hybrid.reach.box_bound is not installed; timing the tube "
+              "alone (no ratio)")
+    load = os.getloadavg()[0]
+    print(f"load average {load:.2f}; rules corollary, radius 0.05 m, workers {args.workers}")
+    print(f"{'case':>20} {'method':>6} {'verdict':>12} {'boxes':>6} {'safe':>7} "
+          f"{'unknown':>7} {'time (s)':>9}")
+    for name, sc, lo, hi in _cases(args.quick):
+        budget = args.region_boxes if "region" in name else args.box_boxes
+        if args.quick and "region" in name:
+            budget = min(budget, 40)
+        row = {}
+        for method in methods:
+            t0 = time.perf_counter()
+            m = certify_region(sc, paper.GAINS, paper.GEOMETRY, paper.DWELL, lo, hi,
+                               rules="corollary", method=method, max_boxes=budget,
+                               executor={"workers": args.workers})
+            dt = time.perf_counter() - t0
+            row[method] = (m.boxes, dt)
+            fr = m.area_fractions
+            print(f"{name:>20} {method:>6} {m.verdict:>12} {m.boxes:>6} {fr['safe']:>7.1%} "
+                  f"{fr['unknown']:>7.1%} {dt:>9.2f}", flush=True)
+        if len(row) == 2:
+            (bs, ts), (bt, tt) = row["set"], row["tube"]
+            print(f"{name:>20} ratio tube/set: boxes {bt / bs:.1f}x, time {tt / ts:.1f}x")
+    print(f"load average at the end {os.getloadavg()[0]:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
