@@ -13,7 +13,9 @@ sound certification of the clearance over a set of starts
 (:mod:`~mapof_hybrid.safety.certify`, :mod:`~mapof_hybrid.safety.tube`: exact simulation
 of box centres plus an exact deviation bound of the affine flows, with the switching
 sequence certified common to the box; "proved", "violated" with a concrete
-counterexample, or "unknown"). A study layer: it uses the simulator (sim), the
+counterexample, or "unknown"); and region maps (:mod:`~mapof_hybrid.safety.region`:
+every leaf of a region of starts safe, unsafe, mixed or unknown, by a set-based or the
+tube leaf method, on the runtime executor). A study layer: it uses the simulator (sim), the
 closed-form bounds (bounds) and the model.
 """
 
@@ -34,6 +36,7 @@ from .limits import (
     passage_from_state,
     safety_limits,
 )
+from .region import Label, Leaf, RegionMap, certify_leaf, certify_region, label_of
 from .space import PRESETS, Box, SearchSpace, load_space, preset_space, space_from_dict
 from .tube import TubeResult, boundary_functions, log_norm, tube_certificate
 
@@ -41,12 +44,17 @@ __all__ = [
     "boundary_functions",
     "Box",
     "BoxResult",
+    "certify_leaf",
+    "certify_region",
     "certify_start_set",
     "Counterexample",
     "evaluate_scenarios",
     "FalsificationResult",
     "falsify",
     "head_on_safe_distance",
+    "Label",
+    "label_of",
+    "Leaf",
     "load_space",
     "log_norm",
     "mode1_profile",
@@ -55,6 +63,7 @@ __all__ = [
     "passage_from_state",
     "preset_space",
     "PRESETS",
+    "RegionMap",
     "SafetyCertificate",
     "SafetyLimits",
     "safety_limits",

@@ -195,6 +195,13 @@ def label_of(bound: BoxBound, radius: float, horizon: float) -> tuple[Label, flo
     ``unsafe`` if ``upper < radius``; ``safe`` if ``lower > radius`` and the claim
     reaches the end of every run (``reaches_target`` and ``t_claim`` inf) or at least
     the horizon (claim time ``min(t_claim, horizon)``); else ``unknown``.
+
+    Examples
+    --------
+    >>> label_of(BoxBound(0.2, None, True, math.inf), 0.05, 60.0)
+    (<Label.SAFE: 'safe'>, inf)
+    >>> label_of(BoxBound(None, 0.01, False, 0.0), 0.05, 60.0)[0].value
+    'unsafe'
     """
     if bound.clearance_upper_bound is not None and bound.clearance_upper_bound < radius:
         return Label.UNSAFE, bound.t_claim

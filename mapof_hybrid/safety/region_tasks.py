@@ -102,8 +102,8 @@ def _unpack(p: dict[str, Any]) -> tuple[Scenario, Gains, Geometry, DwellTimes]:
 def _bound_task(task: dict[str, Any]) -> dict[str, Any]:
     p = task["problem"]
     sc, g, geo, dw = _unpack(p)
-    kw = dict(rules=p["rules"], radius=p["radius"], horizon=p["horizon"],
-              reading=p["reading"])
+    kw = dict(rules=Rules(p["rules"]), radius=p["radius"], horizon=p["horizon"],
+              reading=Reading(p["reading"]))
     try:
         if p["leaf"] is not None:
             b = resolve_leaf(p["leaf"])(sc, g, geo, dw, task["lo"], task["hi"], **kw)
