@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import math
 import re
+from collections import Counter
 from typing import Any
 
 from ..errors import MapofError
@@ -157,6 +158,13 @@ def _cmd_certify(args: argparse.Namespace) -> int:
     print(f"  verdict {rmap.verdict}: {rmap.boxes} boxes, {len(rmap.leaves)} leaves, clearance "
           f"lower bound {'-' if lb is None else f'{lb:.4f} m'}, claim up to {claim}")
     print("  area: " + ", ".join(f"{k} {v:.2%}" for k, v in fr.items()))
+    reasons = [lf.reason for lf in rmap.leaves if lf.label.value == "unknown" and lf.reason]
+    why = Counter(re.sub(r"\d[\d.e+-]*", "#", t) for t in reasons)  # same text, other numbers
+    if why:
+        kind, n = why.most_common(1)[0]
+        text = next(t for t in reasons if re.sub(r"\d[\d.e+-]*", "#", t) == kind)
+        print(f"  most common reason of the unknown leaves ({n} of {len(reasons)}), e.g.: "
+              f"{text}")
     if rmap.counterexample is not None:
         ce = rmap.counterexample
         print(f"  counterexample: start {ce.start} velocity {ce.start_velocity}, exact "

@@ -99,6 +99,9 @@ def tube_leaf(
                       horizon=horizon)
     except MapofError as exc:
         return BoxBound(None, None, False, 0.0, reason=f"centre: {exc}")
+    if not any(s.t1 > s.t0 for s in tr.segments):  # starts within the target tolerance
+        return BoxBound(None, None, False, 0.0, reason="centre: the run has no arc (it "
+                        "starts at the target)")
     res = tube_certificate(tr, math.hypot(h[0], h[1]), math.hypot(h[2], h[3]))
     if not res.certified or not math.isfinite(res.lower_bound):
         return BoxBound(None, None, False, 0.0, reason=res.reason or "tube not certified")

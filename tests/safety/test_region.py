@@ -260,3 +260,14 @@ def test_deterministic():
     a = certify_region(paper.SCENARIO_2, *ARGS, lo, hi, **kw).as_dict()
     b = certify_region(paper.SCENARIO_2, *ARGS, lo, hi, **kw).as_dict()
     assert a == b
+
+
+def test_start_at_the_target_is_unknown_not_a_crash():
+    # issue 21 item 2: the tube indexed an empty run; a box on the target is undecided
+    t = S1.target
+    b = certify_leaf(S1, *ARGS, (*t, 0.0, 0.0), (*t, 0.0, 0.0), rules="corollary",
+                     method="tube")
+    assert b.clearance_lower_bound is None and "target" in b.reason
+    m = certify_region(S1, *ARGS, (*t, 0.0, 0.0), (*t, 0.0, 0.0), rules="corollary",
+                       method="tube")
+    assert m.verdict == "unknown" and m.area_fractions["unknown"] == 1.0
