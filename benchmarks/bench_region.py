@@ -6,7 +6,10 @@ Run: ``python benchmarks/bench_region.py [--region-boxes N] [--tube-boxes N] [--
 Scenario 2 (x in [-7, -3], y in [-7, 9] at rest), each with ``--method set`` and
 ``--method tube`` under the paper's rules (COROLLARY), same budget per case. For each:
 verdict, boxes examined, the area fractions (safe / unknown), CPU-ish wall time, and the
-ratio tube / set of boxes and of time. The set method is
+ratio tube / set of boxes and of time. Each region map is audited against 5000 seeded
+uniform exact runs (:func:`mapof_hybrid.safety.region_audit.audit_region`): violating
+starts in safe leaves and safe starts in unsafe leaves must both be 0. ``--prompt`` also
+maps the region under the remedy PROMPT. The set method is
 :func:`mapof_hybrid.reach.box_bound`; where it is not installed its rows say so and the
 tube runs alone. ``--quick`` keeps the 0.1 m box and a small region budget only.
 """
@@ -19,6 +22,7 @@ import time
 
 from mapof_hybrid import paper
 from mapof_hybrid.safety.region import certify_region
+from mapof_hybrid.safety.region_audit import audit_region
 from mapof_hybrid.safety.region_leaf import set_method_available
 from mapof_hybrid.safety.space import preset_space
 
@@ -44,30 +48,43 @@ def main() -> int:
                    "unlimited in practice: pass 100000 with the set method)")
     p.add_argument("--workers", type=int, default=1)
     p.add_argument("--quick", action="store_true")
+    p.add_argument("--prompt", action="store_true", help="also the region under PROMPT")
+    p.add_argument("--audit", type=int, default=5000, help="exact runs per region audit")
     args = p.parse_args()
     methods = ["set", "tube"] if set_method_available() else ["tube"]
     if "set" not in methods:
         print("set method: mapof_hybrid.reach.box_bound is not installed; timing the tube "
               "alone (no ratio)")
     load = os.getloadavg()[0]
-    print(f"load average {load:.2f}; rules corollary, radius 0.05 m, workers {args.workers}")
+    print(f"load average {load:.2f}; rules corollary (prompt where named), radius 0.05 m, "
+          f"workers {args.workers}")
     print(f"{'case':>20} {'method':>6} {'verdict':>12} {'boxes':>6} {'safe':>7} "
           f"{'unknown':>7} {'time (s)':>9}")
-    for name, sc, lo, hi in _cases(args.quick):
-        budget = args.region_boxes if "region" in name else args.box_boxes
-        if args.quick and "region" in name:
+    cases = [(n, sc, lo, hi, "corollary") for n, sc, lo, hi in _cases(args.quick)]
+    if args.prompt:
+        cases += [(f"{n} prompt", sc, lo, hi, "prompt") for n, sc, lo, hi, _ in cases[-1:]]
+    for name, sc, lo, hi, rules in cases:
+        region = "region" in name
+        budget = args.region_boxes if region else args.box_boxes
+        if args.quick and region:
             budget = min(budget, 40)
         row = {}
         for method in methods:
             t0 = time.perf_counter()
             m = certify_region(sc, paper.GAINS, paper.GEOMETRY, paper.DWELL, lo, hi,
-                               rules="corollary", method=method, max_boxes=budget,
+                               rules=rules, method=method, max_boxes=budget,
                                executor={"workers": args.workers})
             dt = time.perf_counter() - t0
             row[method] = (m.boxes, dt)
             fr = m.area_fractions
             print(f"{name:>20} {method:>6} {m.verdict:>12} {m.boxes:>6} {fr['safe']:>7.1%} "
                   f"{fr['unknown']:>7.1%} {dt:>9.2f}", flush=True)
+            if region and args.audit > 0:
+                a = audit_region(m, sc, paper.GAINS, paper.GEOMETRY, paper.DWELL, n=args.audit)
+                print(f"{'':>20} audit: {a.runs} exact runs, {a.violating} violating; "
+                      f"violating in safe leaves {len(a.violating_in_safe)}, safe in unsafe "
+                      f"leaves {len(a.safe_in_unsafe)} ({'sound' if a.sound else 'UNSOUND'})",
+                      flush=True)
         if len(row) == 2:
             (bs, ts), (bt, tt) = row["set"], row["tube"]
             print(f"{name:>20} ratio tube/set: boxes {bt / bs:.1f}x, time {tt / ts:.1f}x")
