@@ -271,3 +271,30 @@ def test_start_at_the_target_is_unknown_not_a_crash():
     m = certify_region(S1, *ARGS, (*t, 0.0, 0.0), (*t, 0.0, 0.0), rules="corollary",
                        method="tube")
     assert m.verdict == "unknown" and m.area_fractions["unknown"] == 1.0
+
+
+def test_set_method_dispatch_passes_the_problem(monkeypatch):
+    # a stand-in for reach.box_bound: records its arguments, answers like stripes
+    import mapof_hybrid.reach as reach
+    from mapof_hybrid.model.geometry import Reading
+    from mapof_hybrid.model.supervisor import Rules
+
+    seen = []
+
+    def fake_box_bound(scenario, gains, geometry, dwell, lo, hi, *, rules, radius, horizon,
+                       reading):
+        seen.append((scenario.target, gains, dwell, tuple(lo), tuple(hi), rules, radius,
+                     horizon, reading))
+        return stripes(scenario, gains, geometry, dwell, lo, hi)
+
+    monkeypatch.setattr(reach, "box_bound", fake_box_bound, raising=False)
+    m = certify_region(S1, *ARGS, (0.0, 0.0, 0.0, 0.0), (1.0, 0.05, 0.0, 0.0),
+                       rules="prompt", radius=0.07, horizon=30.0, method="set",
+                       min_width=0.1, samples=None)
+    assert m.method == "set" and m.boxes == 11
+    assert m.area_fractions == {"safe": 0.5, "unsafe": 0.25, "mixed": 0.0, "unknown": 0.25}
+    t, g, dw, lo, hi, rules, radius, horizon, reading = seen[0]
+    assert (t, g, dw, lo, hi) == (S1.target, paper.GAINS, paper.DWELL, (0.0, 0.0, 0.0, 0.0),
+                                  (1.0, 0.05, 0.0, 0.0))
+    assert rules is Rules.PROMPT and reading is Reading.CORRECTED
+    assert (radius, horizon) == (0.07, 30.0)
