@@ -26,6 +26,7 @@ LAYER = {
     "certify": 2,
     "sim": 2,
     "reach": 2,
+    "spec": 2,
     "baselines": 2,
     "runtime": 2,
     "claims": 3,
@@ -42,6 +43,7 @@ SAME_LAYER = {
     ("certify", "bounds"),  # certificates start from the closed-form bounds
     ("reach", "sim"),  # set propagation reuses the closed-form flows and boundaries
     ("baselines", "sim"),  # baselines reuse the result types and scenarios of sim
+    ("spec", "sim"),  # STL robustness reads the exact runs' closed-form arcs
     ("safety", "validate"),  # the mode-4 passage checks of a run
     ("studies", "claims"),  # studies orchestrate the other studies
     ("studies", "validate"),

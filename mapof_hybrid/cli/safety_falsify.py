@@ -1,4 +1,5 @@
-"""``mapof-hybrid safety falsify``: search for starts that violate the minimum distance.
+"""``mapof-hybrid safety falsify``: search for starts that violate the minimum distance,
+or any STL requirement (``--spec FORMULA``, ``--requirement NAME``: docs/requirements.md).
 
 The pair ``(_add_falsify, _cmd_falsify)`` is registered in the ``safety`` command group
 (:mod:`mapof_hybrid.cli.safety_cmds`). ``_add_falsify`` receives the group's
@@ -42,7 +43,17 @@ def _add_falsify(sub: Any) -> None:
                      help="named search space: scenario2 (default), scenario2-layouts")
     src.add_argument("--space", metavar="FILE.json", type=input_file,
                      help="search space file (schema: docs/safety.md)")
+    req = p.add_mutually_exclusive_group()
+    req.add_argument("--spec", metavar="FORMULA", default=None,
+                     help="minimise the robustness of this STL formula, e.g. "
+                     "\"G (dist_obstacle >= 0.05)\" (grammar: docs/requirements.md)")
+    req.add_argument("--requirement", metavar="NAME", default=None,
+                     help="a named requirement: clearance, reach, mode4_time, dwell_T_D1, "
+                     "dwell_T_D2, scenario1_narrative")
     p.add_argument("--optimizer", choices=["random", "de", "cmaes"], default="random")
+    p.add_argument("--backend", choices=["auto", "reference"], default="auto",
+                   help="auto: the batch simulator when available; reference: the loop "
+                   "over simulate (for comparison)")
     p.add_argument("--budget", type=positive_int, default=200, metavar="N",
                    help="number of simulations (200)")
     p.add_argument("--seed", type=nonnegative_int, default=0, metavar="S")
@@ -77,7 +88,8 @@ def _cmd_falsify(args: argparse.Namespace) -> int:
     with progress_bar(args, args.budget, f"falsify ({args.optimizer})") as advance:
         res = falsify(space, optimizer=args.optimizer, budget=args.budget, seed=args.seed,
                       radius=args.radius, settings=settings, workers=args.workers,
-                      progress=advance)
+                      progress=advance, backend=args.backend, spec=args.spec,
+                      requirement=args.requirement)
     if not res.best:
         raise MapofError(f"no feasible sample in {res.rejected} proposals: "
                          f"{res.rejection_example}")
@@ -89,9 +101,19 @@ def _cmd_falsify(args: argparse.Namespace) -> int:
           f"{res.optimizer}, seed {res.seed}, rules {settings.rules.value}")
     print(f"  simulations {res.evaluations}/{res.budget}, rejected (infeasible) "
           f"{res.rejected}, violating {nviol}, first violation at simulation {fv}")
-    print(f"  best clearance {best.clearance:.6g} m (radius {res.radius:g} m, robustness "
-          f"{best.robustness:+.6g} m) at simulation {best.evaluation}: start "
-          f"{best.scenario.start}")
+    if res.objective.text is None:
+        print(f"  best clearance {best.clearance:.6g} m (radius {res.radius:g} m, robustness "
+              f"{best.robustness:+.6g} m) at simulation {best.evaluation}: start "
+              f"{best.scenario.start}")
+    else:
+        name = f"requirement {res.objective.name}: " if res.objective.name else ""
+        exact = "exact" if best.outcome.spec_exact else "approximated (see --json)"
+        verdict = ("violated" if best.robustness < 0
+                   else f"no violation found within budget {res.budget}")
+        print(f"  {name}{res.objective.text}")
+        print(f"  best robustness {best.robustness:+.10g} ({exact}; {verdict}) at simulation "
+              f"{best.evaluation}: start {best.scenario.start}; clearance "
+              f"{best.clearance:.6g} m")
     for c, m in zip(res.best, mechs, strict=True):
         print(f"  [{c.evaluation}] start ({c.scenario.start[0]:.4f}, "
               f"{c.scenario.start[1]:.4f}): {m.explanation}")

@@ -17,9 +17,10 @@ the obstacle is mu = 5 cm").
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -40,6 +41,7 @@ BatchFn = Callable[..., Sequence[Any]]
 
 __all__ = [
     "BatchFn",
+    "Objective",
     "Outcome",
     "batch_backend",
     "SimSettings",
@@ -111,10 +113,86 @@ class Outcome:
     time: float
     termination: str
     time_to_target: float | None = field(default=None)
+    spec_robustness: float | None = field(default=None)
+    spec_exact: bool = field(default=True)
 
     def robustness(self, radius: float) -> float:
-        """``clearance - radius``, m (negative: the minimum distance is violated)."""
+        """``clearance - radius``, m (negative: the minimum distance is violated);
+        with a specification (:class:`Objective`), its robustness instead."""
+        if self.spec_robustness is not None:
+            return self.spec_robustness
         return self.clearance - radius
+
+
+@functools.lru_cache(maxsize=64)
+def _parsed(text: str) -> Any:
+    from ..spec import parse
+
+    return parse(text)
+
+
+@dataclass(frozen=True)
+class Objective:
+    """What the falsifier minimises: the clearance, or the robustness of an STL formula.
+
+    Parameters
+    ----------
+    text : str or None
+        An STL formula (:func:`mapof_hybrid.spec.parse`); None: the built-in clearance.
+    name : str or None
+        The requirement's name (:func:`mapof_hybrid.spec.requirements`), if any.
+
+    Notes
+    -----
+    A formula ``G (dist_obstacle >= c)`` (or ``>``) is the clearance with radius ``c``:
+    it is measured by the same exact clearance (the batch simulator's or
+    :func:`~mapof_hybrid.sim.clearance.trajectory_clearance`), so its robustness is the
+    built-in objective's. Any other formula needs the run's signals: each run's
+    :class:`~mapof_hybrid.sim.trajectory.HybridTrajectory` (closed-form arcs, from
+    ``simulate_batch(..., full=True)`` or the reference) is handed to the exact
+    robustness :func:`mapof_hybrid.spec.robustness`.
+    """
+
+    text: str | None = None
+    name: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.text is not None:
+            from ..spec import parse
+
+            parse(self.text)  # a syntax error is the caller's, now
+
+    @property
+    def clearance_radius(self) -> float | None:
+        """``c`` if the formula is ``G (dist_obstacle >= c)``, else None."""
+        if self.text is None:
+            return None
+        from ..spec import Always, Atom, parse
+
+        f = parse(self.text)
+        if (isinstance(f, Always) and f.lo == 0.0 and math.isinf(f.hi)
+                and isinstance(f.arg, Atom) and f.arg.signal == "dist_obstacle"
+                and f.arg.index is None and f.arg.op in (">=", ">")):
+            return float(f.arg.value)
+        return None
+
+    @property
+    def needs_signals(self) -> bool:
+        return self.text is not None and self.clearance_radius is None
+
+    def measure(self, tr: HybridTrajectory | None, outcome: Outcome) -> Outcome:
+        """``outcome`` with the formula's robustness on ``tr`` (exact fragment: exact)."""
+        if self.text is None:
+            return outcome
+        r = self.clearance_radius
+        if r is not None:
+            return replace(outcome, spec_robustness=outcome.clearance - r)
+        if tr is None:
+            raise ParameterError(f"the formula {self.text!r} needs the run's trajectory")
+        from ..spec import robustness
+
+        rob = robustness(_parsed(self.text), tr)
+        return replace(outcome, spec_robustness=rob.value, spec_exact=rob.exact)
 
 
 def trajectory_min_clearance(tr: HybridTrajectory) -> tuple[float, int, float]:
@@ -185,11 +263,13 @@ def _settings_from_dict(d: dict[str, Any]) -> SimSettings:
 
 def evaluate_task(task: dict[str, Any]) -> dict[str, Any]:
     """Picklable task function of the parallel path: one scenario -> its outcome record."""
-    o = _outcome(_settings_from_dict(task["settings"]).simulate(
-        _scenario_from_record(task["scenario"])))
+    tr = _settings_from_dict(task["settings"]).simulate(_scenario_from_record(task["scenario"]))
+    o = Objective(task.get("spec")).measure(tr, _outcome(tr))
     return {"clearance": o.clearance if math.isfinite(o.clearance) else None,
             "obstacle": o.obstacle, "time": o.time, "termination": o.termination,
-            "time_to_target": o.time_to_target}
+            "time_to_target": o.time_to_target,
+            "spec_robustness": None if o.spec_robustness is None else repr(o.spec_robustness),
+            "spec_exact": o.spec_exact}
 
 
 def evaluate_scenarios(
@@ -199,6 +279,7 @@ def evaluate_scenarios(
     workers: int = 1,
     progress: Callable[[int], None] | None = None,
     batch: BatchFn | None = None,
+    objective: Objective | None = None,
 ) -> list[Outcome]:
     """Simulate every scenario and return its :class:`Outcome`, in order.
 
@@ -217,6 +298,10 @@ def evaluate_scenarios(
     batch : callable, optional
         A batch simulator (:func:`batch_backend`); with ``workers == 1`` the whole list
         is handed to it in one call. Its outcomes have ``time = nan``.
+    objective : Objective, optional
+        Also measure each run's robustness of an STL formula (``Outcome.spec_robustness``);
+        a formula that needs the run's signals asks the batch simulator for the full
+        trajectories (``full=True``).
 
     Raises
     ------
@@ -225,27 +310,34 @@ def evaluate_scenarios(
     """
     if not isinstance(workers, int | np.integer) or workers < 1:
         raise ParameterError(f"workers must be an integer >= 1, got {workers!r}")
+    obj = Objective() if objective is None else objective
     if batch is not None and workers == 1 and scenarios:
+        full = obj.needs_signals
+        kw: dict[str, Any] = {"full": True} if full else {}
         res = batch(list(scenarios), settings.gains, settings.geometry, settings.dwell,
-                    reading=settings.reading, rules=settings.rules, horizon=settings.horizon)
+                    reading=settings.reading, rules=settings.rules, horizon=settings.horizon,
+                    **kw)
         if progress is not None:
             progress(len(scenarios))
-        return [_outcome_from_batch(r) for r in res]
+        return [obj.measure(r.trajectory if full else None, _outcome_from_batch(r)) for r in res]
     if workers == 1 or len(scenarios) < MIN_POOL_BATCH * workers:
         out = []
         for sc in scenarios:
-            out.append(_outcome(settings.simulate(sc)))
+            tr = settings.simulate(sc)
+            out.append(obj.measure(tr, _outcome(tr)))
             if progress is not None:
                 progress(1)
         return out
     from ..runtime import run_tasks
 
     sd = settings.as_dict()
-    tasks = [{"key": str(i), "scenario": scenario_record(sc), "settings": sd}
+    tasks = [{"key": str(i), "scenario": scenario_record(sc), "settings": sd, "spec": obj.text}
              for i, sc in enumerate(scenarios)]
     chunk = max(1, len(tasks) // (4 * workers))
     recs = run_tasks(evaluate_task, tasks, workers=int(workers), progress=progress,
                      chunk=chunk)
     return [Outcome(math.inf if r["clearance"] is None else float(r["clearance"]),
                     int(r["obstacle"]), float(r["time"]), str(r["termination"]),
-                    r["time_to_target"]) for r in recs]
+                    r["time_to_target"],
+                    None if r.get("spec_robustness") is None else float(r["spec_robustness"]),
+                    bool(r.get("spec_exact", True))) for r in recs]

@@ -19,6 +19,13 @@ space's free coordinates):
     CMA-ES (package ``cma``) with restarts from a random mean when it converges before
     the budget is spent.
 
+Every optimizer hands whole batches (a ``random`` batch, a DE generation, a CMA-ES
+population) to :func:`~mapof_hybrid.safety.evaluate.evaluate_scenarios`, so they all run
+on the batch simulator ``simulate_batch`` when it is available (``backend="reference"``
+keeps the loop over :func:`~mapof_hybrid.sim.exact.simulate`). The objective is the
+clearance, or the robustness of an STL formula (``spec``, ``requirement``:
+:mod:`mapof_hybrid.spec`).
+
 Infeasible samples (:meth:`SearchSpace.feasible` fails: Section II's assumptions) are
 never simulated: they are rejected, counted in :attr:`FalsificationResult.rejected`, do
 not consume the budget, and are given a penalty value so that DE and CMA-ES move away.
@@ -45,6 +52,7 @@ from ..model import paper
 from ..model.params import Scenario
 from .evaluate import (
     BatchFn,
+    Objective,
     Outcome,
     SimSettings,
     batch_backend,
@@ -142,6 +150,7 @@ class FalsificationResult:
     inputs: tuple[tuple[float, ...], ...] = field(repr=False)
     space: SearchSpace = field(repr=False)
     settings: SimSettings = field(repr=False)
+    objective: Objective = field(default=Objective(), repr=False)
 
     @property
     def first_violation(self) -> int | None:
@@ -173,8 +182,13 @@ class FalsificationResult:
             "rejected": self.rejected, "rejection_example": self.rejection_example,
             "first_violation": self.first_violation,
             "violated": self.violated,
+            "objective": {"formula": self.objective.text,
+                          "requirement": self.objective.name,
+                          "robustness_of": "clearance - radius" if self.objective.text is None
+                          else "the formula (spec.robustness, exact dense time)"},
             "best": None if b is None else {"clearance": b.clearance,
                                             "robustness": b.robustness,
+                                            "robustness_exact": b.outcome.spec_exact,
                                             "evaluation": b.evaluation,
                                             "scenario": scenario_record(b.scenario)},
             "counterexamples": [c.as_dict() for c in self.best],
@@ -196,8 +210,9 @@ class _Counter:
 
     def __init__(self, space: SearchSpace, settings: SimSettings, budget: int, radius: float,
                  workers: int, progress: Callable[[int], None] | None, tag: str,
-                 batch: BatchFn | None = None) -> None:
+                 batch: BatchFn | None = None, objective: Objective | None = None) -> None:
         self.space, self.settings, self.budget, self.radius = space, settings, budget, radius
+        self.objective = Objective() if objective is None else objective
         self.workers, self.progress, self.tag, self.batch = workers, progress, tag, batch
         self.records: list[Counterexample] = []
         self.inputs: list[tuple[float, ...]] = []
@@ -230,11 +245,11 @@ class _Counter:
                     self.rejection_example = why
         outs = evaluate_scenarios([sc for _, sc in todo], self.settings,
                                   workers=self.workers, progress=self.progress,
-                                  batch=self.batch)
+                                  batch=self.batch, objective=self.objective)
         for (i, sc), o in zip(todo, outs, strict=True):
             rob = o.robustness(self.radius)
             self.records.append(Counterexample(len(self.records) + 1, sc, o, rob))
-            vals[i] = min(rob, _CAP)
+            vals[i] = min(max(rob, -_CAP), _CAP)  # +-inf (propositions) stay finite
         if self.remaining <= 0 or self.proposals >= self.max_proposals:
             raise _BudgetSpent
         return vals
@@ -321,8 +336,11 @@ def falsify(
     workers: int = 1,
     progress: Callable[[int], None] | None = None,
     backend: str | BatchFn = "auto",
+    spec: str | None = None,
+    requirement: str | None = None,
 ) -> FalsificationResult:
-    """Search ``space`` for scenarios whose clearance falls below ``radius``.
+    """Search ``space`` for scenarios whose clearance falls below ``radius``, or that
+    violate an STL requirement.
 
     Parameters
     ----------
@@ -344,13 +362,21 @@ def falsify(
     progress : callable, optional
         Called with the number of simulations finished.
     backend : {"auto", "reference"} or callable, default "auto"
-        Simulator of the ``random`` optimizer's batches: ``"auto"`` uses
+        Simulator of the optimizers' batches (a ``random`` batch, a DE generation, a
+        CMA-ES population): ``"auto"`` uses
         ``sim.batch.simulate_batch`` when it is installed and supports the settings
         (:func:`~mapof_hybrid.safety.evaluate.batch_backend`), ``"reference"`` always
         :func:`~mapof_hybrid.sim.exact.simulate`; a callable is used as the batch
         simulator. The ``keep`` best scenarios found by a batch simulator are re-run on
         the reference simulator, so their clearance is the one ``simulate --scenario``
         replays.
+    spec : str, optional
+        Minimise the robustness of this STL formula instead of the clearance
+        (:func:`mapof_hybrid.spec.robustness`, exact on the exact runs; see
+        :class:`~mapof_hybrid.safety.evaluate.Objective` for how each run is measured).
+    requirement : str, optional
+        A named requirement (:func:`mapof_hybrid.spec.requirements`, with ``radius`` as
+        its ``mu``); exclusive with ``spec``.
 
     Returns
     -------
@@ -359,7 +385,8 @@ def falsify(
     Raises
     ------
     ParameterError
-        Unknown optimizer, budget < 1, radius < 0, a space with nothing to search.
+        Unknown optimizer, budget < 1, radius < 0, a space with nothing to search, a
+        bad formula, an unknown requirement, both ``spec`` and ``requirement``.
 
     Examples
     --------
@@ -391,8 +418,17 @@ def falsify(
     else:
         raise ParameterError(f"backend must be 'auto', 'reference' or a callable, got "
                              f"{backend!r}")
+    if spec is not None and requirement is not None:
+        raise ParameterError("give a formula (spec) or a requirement name, not both")
+    if requirement is not None:
+        from ..spec import get_requirement
+
+        req = get_requirement(requirement, mu=r, dwell=st.dwell, horizon=st.horizon)
+        obj = Objective(req.text, req.name)
+    else:
+        obj = Objective(spec)
     f = _Counter(space, st, int(budget), r, workers, progress, f"{optimizer} seed {seed}",
-                 batch=bfn if optimizer == "random" else None)
+                 batch=bfn, objective=obj)
     try:
         if optimizer == "random":
             # one batch per pool when parallel (a pool is started per batch)
@@ -406,7 +442,7 @@ def falsify(
     best = _best(f.records, keep)
     if f.batch is not None and best:
         # the reported counterexamples must replay on the reference simulator exactly
-        outs = evaluate_scenarios([c.scenario for c in best], st)
+        outs = evaluate_scenarios([c.scenario for c in best], st, objective=obj)
         for c, o in zip(best, outs, strict=True):
             f.records[c.evaluation - 1] = Counterexample(c.evaluation, c.scenario, o,
                                                          o.robustness(r))
@@ -417,5 +453,5 @@ def falsify(
         rejection_example=f.rejection_example,
         history=tuple(c.robustness for c in f.records), best=tuple(best),
         inputs=tuple(f.inputs), space=space,
-        settings=st,
+        settings=st, objective=obj,
     )
