@@ -146,12 +146,18 @@ def sampled_trace(tr: HybridTrajectory, dt: float = 1e-3,
     ts = np.unique(np.concatenate([np.arange(0.0, sig.t_end, dt), sig.breaks,
                                    ex[(ex >= 0) & (ex <= sig.t_end)]]))
     xi, v = tr.state(ts)
-    disc = {n: np.array([sig.discrete(n, float(s)) for s in ts], dtype=np.int64)
-            for n in ("mode", "zone", "prev_mode", "prev_entry", "switches")}
+    k = np.maximum(np.searchsorted(sig.stay_t, ts, side="right") - 1, 0)
+    modes = np.array([0, 0] + sig.stay_mode, dtype=np.int64)  # index k + 2; 0: none
+    disc = {"mode": modes[k + 2], "prev_mode": modes[k + 1], "prev_entry": modes[k],
+            "switches": k.astype(np.int64)}
+    if len(sig.zone_t):
+        j = np.maximum(np.searchsorted(sig.zone_t, ts, side="right") - 1, 0)
+        disc["zone"] = np.array(sig.zone_v, dtype=np.int64)[j]
     out = trace_from_arrays(ts, xi, v, obstacles=np.array(tr.scenario.obstacles, dtype=float),
                             target=tr.scenario.eta, discrete=disc)
-    out.real["since_switch"] = np.array([sig.value("since_switch", None, float(s)) for s in ts])
-    out.real["last_stay"] = np.array([sig.value("last_stay", None, float(s)) for s in ts])
+    prev = np.concatenate([[-np.inf], sig.stay_t])[k]
+    out.real["since_switch"] = ts - sig.stay_t[k]
+    out.real["last_stay"] = np.where(k >= 1, sig.stay_t[k] - prev, np.inf)
     return out
 
 
