@@ -258,6 +258,10 @@ class _Eval:
                     if s >= a0]
             return max(vals, default=-INF)
         m, best = INF, -INF
+        if a0 >= w1:  # a one-point window {a0}: rhs at a0, lhs on [t, a0]
+            rl, rr = self.reduce(f.lhs, a0), self.reduce(f.rhs, a0)
+            before = self.state_ext(f.lhs, t, a0, False) if a0 > t else INF
+            return min(self.point(rr, a0), self.point(rl, a0), before)
         for lo, hi, rep in self.pieces(t, w1, (a0,)):
             rl, rr = self.reduce(f.lhs, rep), self.reduce(f.rhs, rep)
             if lo >= a0:
