@@ -96,12 +96,14 @@ def requirements(*, mu: float = paper.MU_MIN, T_t: float = paper.T_T,
     """
     stable = "prev_mode <= 3 and mode <= 3 and switches >= 2"
     t1, t2 = dwell.T_D1 * (1 - 1e-9), dwell.T_D2 * (1 - 1e-9)
-    tol = 0.005  # half a unit of the last printed digit of 0.33, 1.71, 1.93
-    a, z, m = 0.33, 1.71, 1.93
-    narrative = (f"G[0, {_r(a - tol)}] (mode == 1) and F[0, {_r(a + tol)}] (mode == 2 or "
-                 f"mode == 3) and G[{_r(a + tol)}, {_r(z - tol)}] (zone != 1) and "
-                 f"F[{_r(z - tol)}, {_r(z + tol)}] (zone == 1) and G[{_r(a + tol)}, "
-                 f"{_r(m - tol)}] (mode != 1) and F[{_r(m - tol)}, {_r(m + tol)}] "
+    nar = paper.SCENARIO_1_NARRATIVE
+    # half a unit of the last printed digit (0.33, 1.71, 1.93: two decimals)
+    lo = {k: _r(round(v - 0.005, 3)) for k, v in nar.items()}
+    hi = {k: _r(round(v + 0.005, 3)) for k, v in nar.items()}
+    narrative = (f"G[0, {lo['t_avoid']}] (mode == 1) and F[0, {hi['t_avoid']}] (mode == 2 "
+                 f"or mode == 3) and G[{hi['t_avoid']}, {lo['t_zone1']}] (zone != 1) and "
+                 f"F[{lo['t_zone1']}, {hi['t_zone1']}] (zone == 1) and G[{hi['t_avoid']}, "
+                 f"{lo['t_attract']}] (mode != 1) and F[{lo['t_attract']}, {hi['t_attract']}] "
                  f"(mode == 1) and G (mode != 4)")
     reqs = [
         Requirement("clearance", f"G (dist_obstacle >= {_r(mu)})", "Section V",
