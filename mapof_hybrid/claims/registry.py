@@ -110,21 +110,29 @@ _REGISTRY: dict[str, _Entry] = {}
 PLUGIN_MODULES: tuple[str, ...] = (
     "mapof_hybrid.claims.scenarios",
     "mapof_hybrid.claims.safety",
+    "mapof_hybrid.claims.requirements",  # last: it re-registers the behavioural claims
 )
 
 
 def register(
-    claim_id: str, equation: str
+    claim_id: str, equation: str, *, replace: bool = False
 ) -> Callable[[Callable[[], ClaimResult]], Callable[[], ClaimResult]]:
     """Decorator adding a claim-check function to the registry.
+
+    ``replace=True`` swaps the check of a registered id (keeping its place in the
+    order): a plugin that decides a claim another way (the STL requirements of
+    :mod:`~mapof_hybrid.claims.requirements`).
 
     Raises
     ------
     ParameterError
-        If ``claim_id`` is already registered.
+        If ``claim_id`` is already registered (and ``replace`` is False), or ``replace``
+        is True and it is not.
     """
     def deco(func: Callable[[], ClaimResult]) -> Callable[[], ClaimResult]:
-        if claim_id in _REGISTRY:
+        if replace and claim_id not in _REGISTRY:
+            raise ParameterError(f"claim id {claim_id!r} is not registered: nothing to replace")
+        if claim_id in _REGISTRY and not replace:
             raise ParameterError(f"claim id {claim_id!r} is already registered")
         _REGISTRY[claim_id] = _Entry(claim_id, equation, func)
         return func
