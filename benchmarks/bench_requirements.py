@@ -72,7 +72,8 @@ def table(budget: int, seeds: int) -> list[str]:
 
 def speed() -> list[str]:
     sp = preset_space("scenario2")
-    rows = ["| optimizer | backend | CPU s | best robustness (m) | ratio |", "|---|---|---|---|---|"]
+    rows = ["| optimizer | backend | CPU s | best robustness (m) | ratio |",
+            "|---|---|---|---|---|"]
     falsify(sp, optimizer="random", budget=2, seed=0)  # load the numba kernel first
     for opt in ("de", "cmaes"):
         res = {}

@@ -29,7 +29,7 @@ Archila, Vande Wouwer, Schiffer, Eq. (11), (25)-(26); Section V, V-A, V-B.
 from __future__ import annotations
 
 import math
-from functools import lru_cache
+from functools import cache, lru_cache
 from typing import Any
 
 from ..model import paper
@@ -48,7 +48,7 @@ REQUIREMENT_SEED = 1
 REQUIREMENT_BUDGET = 20
 
 
-@lru_cache(maxsize=None)
+@cache
 def _falsified(name: str, budget: int = REQUIREMENT_BUDGET) -> FalsificationResult:
     return falsify(preset_space("scenario2"), optimizer=REQUIREMENT_OPTIMIZER, budget=budget,
                    seed=REQUIREMENT_SEED, requirement=name, keep=1)
@@ -127,7 +127,7 @@ def _collision_avoidance() -> ClaimResult:
 
 
 @lru_cache(maxsize=1)
-def _eight_starts() -> list[tuple[tuple[float, float], float]]:
+def _eight_starts() -> list[tuple[tuple[float, ...], float]]:
     st = SimSettings()
     f = get_requirement("reach").formula
     return [(tuple(s), robustness(f, st.simulate(paper.SCENARIO_2.with_start(s))).value)

@@ -35,7 +35,6 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass
-from typing import Union
 
 from ..errors import ParameterError
 
@@ -190,7 +189,8 @@ class Eventually:
 
 @dataclass(frozen=True)
 class Until:
-    """``lhs U[lo, hi] rhs``: ``sup_{s in [t+lo, t+hi]} min(rho(rhs, s), inf_{[t, s]} rho(lhs))``."""
+    """``lhs U[lo, hi] rhs``:
+    ``sup_{s in [t+lo, t+hi]} min(rho(rhs, s), inf_{[t, s]} rho(lhs))``."""
 
     lhs: Formula
     rhs: Formula
@@ -201,7 +201,7 @@ class Until:
         return f"({self.lhs} U{_iv(self.lo, self.hi)} {self.rhs})"
 
 
-Formula = Union[Atom, Prop, Const, Not, And, Or, Implies, Always, Eventually, Until]
+Formula = Atom | Prop | Const | Not | And | Or | Implies | Always | Eventually | Until
 
 
 def is_state_formula(f: Formula) -> bool:

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Any
 
 from ..errors import ParameterError
 from ..model import paper
@@ -129,7 +130,7 @@ def requirements(*, mu: float = paper.MU_MIN, T_t: float = paper.T_T,
     return {r.name: r for r in reqs}
 
 
-def get_requirement(name: str, **constants: float) -> Requirement:
+def get_requirement(name: str, **constants: Any) -> Requirement:
     """One requirement of :func:`requirements` by name.
 
     Raises
@@ -137,7 +138,7 @@ def get_requirement(name: str, **constants: float) -> Requirement:
     ParameterError
         Unknown name.
     """
-    reg = requirements(**constants)  # type: ignore[arg-type]
+    reg = requirements(**constants)
     if name not in reg:
         raise ParameterError(f"unknown requirement {name!r}; known: "
                              f"{', '.join(REQUIREMENT_NAMES)}")

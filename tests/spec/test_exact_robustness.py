@@ -9,7 +9,7 @@ exact infimum is below every sample).
 """
 
 import math
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import pytest
@@ -41,7 +41,7 @@ from mapof_hybrid.spec import (
 DT = 2e-3
 
 
-@lru_cache(maxsize=None)
+@cache
 def run(i):
     """Scenario 1 and five Scenario-2 starts (seeded), exact simulator."""
     if i == 0:
@@ -52,12 +52,12 @@ def run(i):
     return simulate(sc, paper.GAINS, paper.GEOMETRY, paper.DWELL, horizon=25.0)
 
 
-@lru_cache(maxsize=None)
+@cache
 def trace(i):
     return sampled_trace(run(i), DT)
 
 
-@lru_cache(maxsize=None)
+@cache
 def lipschitz(i, signal="vx"):
     """Twice the largest |ds/dt| of ``signal`` on the samples: speed for positions and
     distances, acceleration for velocities and speed, 1 for times."""
