@@ -37,6 +37,8 @@ from ..safety.evaluate import SimSettings, scenario_record
 from ..safety.falsify import FalsificationResult, falsify
 from ..safety.space import preset_space
 from ..spec import And, get_requirement, requirements, robustness
+from . import safety as _safety  # noqa: F401  (registers the claims replaced below first)
+from . import scenarios as _scenarios  # noqa: F401
 from .registry import ClaimResult, Status, register
 
 __all__ = ["REQUIREMENT_BUDGET", "REQUIREMENT_OPTIMIZER", "REQUIREMENT_SEED",
