@@ -37,7 +37,7 @@ from ..safety.evaluate import SimSettings, scenario_record
 from ..safety.falsify import FalsificationResult, falsify
 from ..safety.space import preset_space
 from ..spec import And, get_requirement, requirements, robustness
-from . import safety as _safety  # noqa: F401  (registers the claims replaced below first)
+from . import safety as _safety  # registers the claims replaced below first
 from . import scenarios as _scenarios  # noqa: F401
 from .registry import ClaimResult, Status, register
 
@@ -70,10 +70,14 @@ def requirement_verdict(name: str, budget: int = REQUIREMENT_BUDGET) -> dict[str
         ``exact``, ``counterexample`` (scenario record or None), ``budget``,
         ``first_violation``, ``command`` (the CLI line that repeats the search).
     """
-    r = _falsified(name, budget)
+    return _verdict(name, _falsified(name, budget))
+
+
+def _verdict(name: str, r: FalsificationResult) -> dict[str, Any]:
     b = r.best[0]
+    formula = r.objective.text or requirements(mu=r.radius)[name].text
     return {
-        "requirement": name, "formula": r.objective.text, "violated": r.violated,
+        "requirement": name, "formula": formula, "violated": r.violated,
         "robustness": _fmt(b.robustness), "exact": b.outcome.spec_exact,
         "counterexample": scenario_record(b.scenario) if r.violated else None,
         "budget": r.budget, "first_violation": r.first_violation,
@@ -119,7 +123,9 @@ def _collision_avoidance() -> ClaimResult:
     from .safety import _collision_avoidance as falsifier
 
     old = falsifier()
-    v = requirement_verdict("clearance", 40)  # the budget of claims.safety
+    # the built-in clearance objective *is* G (dist_obstacle >= mu) (same robustness, to
+    # rounding: tests/safety/test_falsify_spec.py): reuse the falsification of claims.safety
+    v = _verdict("clearance", _safety._result())
     return ClaimResult(
         old.id, old.equation, old.paper_value,
         {**(old.recomputed or {}), "requirement": v},
