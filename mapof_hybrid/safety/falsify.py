@@ -85,7 +85,8 @@ class Counterexample:
     scenario : Scenario
     outcome : Outcome
     robustness : float
-        ``outcome.clearance - radius``, m.
+        ``outcome.clearance - radius`` (m), or the robustness of the formula being
+        falsified (:class:`~mapof_hybrid.safety.evaluate.Objective`; its unit).
     """
 
     evaluation: int
@@ -136,6 +137,8 @@ class FalsificationResult:
         The lowest-robustness distinct scenarios found, best first.
     space : SearchSpace
     settings : SimSettings
+    objective : Objective
+        The clearance (default) or the STL formula / named requirement minimised.
     """
 
     optimizer: str

@@ -50,3 +50,21 @@ def test_bad_input():
         SampledTrace(np.array([0.0, 0.0]), {}, {})
     with pytest.raises(ParameterError, match="shape"):
         trace_from_arrays(T, np.zeros((5, 2)), np.zeros((6, 2)))
+
+
+def test_a_zoh_baseline_run_in_discrete_time():
+    # sampled-data runs get the discrete semantics: the clearance requirement is the
+    # smallest sampled distance minus mu (computed here straight from the run's arrays)
+    from mapof_hybrid import paper
+    from mapof_hybrid.baselines.apf import Apf
+    from mapof_hybrid.baselines.zoh import simulate_zoh
+
+    run = simulate_zoh(paper.SCENARIO_1, Apf.matched(paper.GAINS, paper.GEOMETRY), rate=50.0,
+                       horizon=10.0)
+    tr = trace_from_arrays(run.t, run.xi, run.v, obstacles=paper.SCENARIO_1.obstacles,
+                           target=paper.SCENARIO_1.target)
+    d = np.hypot(*(run.xi - np.asarray(paper.SCENARIO_1.obstacles[0])).T)
+    assert sampled_robustness("G (dist_obstacle >= 0.05)", tr) == pytest.approx(d.min() - 0.05)
+    speed = np.hypot(*run.v.T)
+    assert sampled_robustness("F[0, 2] (speed >= 1)", tr) == pytest.approx(
+        speed[run.t <= 2 + 1e-12].max() - 1.0)
