@@ -15,7 +15,7 @@ requirements (:mod:`~mapof_hybrid.spec.requirements`). ``safety`` falsifies them
 from __future__ import annotations
 
 from .discrete import SampledTrace, sampled_robustness, sampled_trace, trace_from_arrays
-from .exact import NESTED_STEP, Robustness, robustness
+from .exact import BB_TOL, NESTED_STEP, Robustness, robustness
 from .extrema import arc_extremum
 from .formula import (
     DISCRETE,
@@ -38,6 +38,7 @@ from .requirements import REQUIREMENT_NAMES, Requirement, get_requirement, requi
 from .signals import RunSignals
 
 __all__ = [
+    "BB_TOL",
     "DISCRETE",
     "NESTED_STEP",
     "QUANTITATIVE",

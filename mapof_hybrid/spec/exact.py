@@ -21,14 +21,19 @@ are state formulas (no temporal operator below it), i.e. boolean combinations of
   ``max(k, atom)`` it is ``max(k, inf atom)``; each atom's infimum is the signal's
   exact extremum (:meth:`RunSignals.extremum`: certified bracketing on the closed-form
   arc); ``sup`` alike;
+* ``inf`` of a max of several varying atoms (``G (a -> b)`` with two real atoms; dually
+  ``sup`` of a min) by branch and bound: bisection with the certified lower bound "max
+  of the atoms' exact infima on the piece" against the values at sample points, until
+  the gap is below :data:`BB_TOL` (1e-9 in the robustness's unit); the lower bound is
+  returned, so it is never above the exact infimum (if :data:`BB_MAX_SPLITS` is reached
+  first, the result says so);
 * ``psi_1 U psi_2``: the running infimum of ``psi_1`` is constant on a cell where
   ``psi_1`` reduces to a constant, and non-increasing, so its supremum over a cell where
   ``psi_2`` is constant is at the cell's left end: both cases are exact.
 
-Approximated (and said so in :attr:`Robustness.approximations`): the infimum of a max
-of two or more non-constant atoms on one cell (or the supremum of a min), the supremum
-of ``dist_obstacle`` over several obstacles, ``U`` where both operands are
-non-constant on one cell, and any temporal operator nested under another (its inner
+Approximated (and said so in :attr:`Robustness.approximations`): the supremum of
+``dist_obstacle`` over several obstacles (samples every 1 ms), ``U`` where both operands
+are non-constant on one cell, and any temporal operator nested under another (its inner
 robustness is evaluated at the cell ends and every :data:`NESTED_STEP`). An
 approximation samples: an approximated ``inf`` is never below the exact one.
 
@@ -66,12 +71,17 @@ from .formula import (
 )
 from .signals import RunSignals
 
-__all__ = ["NESTED_STEP", "Robustness", "robustness"]
+__all__ = ["BB_TOL", "NESTED_STEP", "Robustness", "robustness"]
 
 #: Sampling step of the approximated cases (nested temporal operators, max-of-atoms), s.
 NESTED_STEP = 0.01
 #: Samples per cell, at least, in the approximated cases.
 _MIN_SAMPLES = 64
+#: Gap of the branch and bound for an inf of a max of atoms (a sup of a min), in the
+#: robustness's unit; the returned bound is within it of the exact value.
+BB_TOL = 1e-9
+#: Bisections before the branch and bound gives up (and says so).
+BB_MAX_SPLITS = 4000
 
 INF = math.inf
 
@@ -183,10 +193,58 @@ class _Eval:
             rest = [float(k[1]) for k in kids if k[0] == "c"]
             v = self.ext(var[0], lo, hi, maximum)
             return max([v] + rest) if op == "max" else min([v] + rest)
-        self.note(f"{'sup of a min' if maximum else 'inf of a max'} of several atoms on one "
-                  f"cell: sampled every {NESTED_STEP:g} s (at least {_MIN_SAMPLES} samples)")
-        vals = [self.point(tree, s) for s in self._grid(lo, hi)]
-        return max(vals) if maximum else min(vals)
+        return self.branch_and_bound(tree, lo, hi, maximum)
+
+    def bound(self, tree: _Tree, lo: float, hi: float, maximum: bool) -> float:
+        """A certified lower bound of ``inf`` (upper bound of ``sup``) over ``[lo, hi]``:
+        exact for atoms, ``min``/``max`` of the children's bounds for the nodes."""
+        if tree[0] in ("c", "a"):
+            return self.ext(tree, lo, hi, maximum)
+        vals = [self.bound(k, lo, hi, maximum) for k in tree[1]]
+        return min(vals) if tree[0] == "min" else max(vals)
+
+    def branch_and_bound(self, tree: _Tree, lo: float, hi: float, maximum: bool) -> float:
+        """``inf`` of a max of atoms (``sup`` of a min) to :data:`BB_TOL`, certified.
+
+        Bisection: each piece has the lower bound :meth:`bound` (the max of the atoms'
+        exact infima on the piece) and the upper bound of its values at its ends and
+        middle; pieces whose lower bound is not below the best value found less
+        :data:`BB_TOL` are dropped. The lower bound of the remaining pieces is returned,
+        so the exact infimum lies in ``[returned, returned + BB_TOL]``.
+        """
+        import heapq
+
+        s = -1.0 if maximum else 1.0  # work on inf of s * tree
+
+        def val(t: float) -> float:
+            return s * self.point(tree, t)
+
+        def low(a: float, b: float) -> float:
+            return s * self.bound(tree, a, b, maximum)
+
+        best = min(val(lo), val(hi), val(0.5 * (lo + hi)))
+        heap = [(low(lo, hi), lo, hi)]
+        splits = 0
+        while heap:
+            lb, a, b = heap[0]
+            if lb >= best - BB_TOL:
+                break
+            heapq.heappop(heap)
+            if splits >= BB_MAX_SPLITS or b - a <= 1e-12:
+                heapq.heappush(heap, (lb, a, b))
+                self.note(f"{'sup of a min' if maximum else 'inf of a max'} of several atoms: "
+                          f"branch and bound stopped after {splits} splits with a gap of "
+                          f"{best - lb:.3g} (the bound is returned)")
+                break
+            m = 0.5 * (a + b)
+            best = min(best, val(m), val(0.5 * (a + m)), val(0.5 * (m + b)))
+            splits += 1
+            for x, y in ((a, m), (m, b)):
+                lxy = low(x, y)
+                if lxy < best - BB_TOL:
+                    heapq.heappush(heap, (lxy, x, y))
+        result = min([best] + [h[0] for h in heap[:1]])
+        return s * result
 
     @staticmethod
     def _grid(lo: float, hi: float) -> list[float]:

@@ -87,6 +87,11 @@ def test_cli_requirement_json_save_and_replay(tmp_path, capsys):
     tr = simulate(sc, paper.GAINS, paper.GEOMETRY, paper.DWELL)
     m4 = max((b - a for m, a, b in tr.mode_intervals() if m is Mode.REPULSION), default=0.0)
     assert abs(d["best"]["robustness"] - (paper.T_T - m4)) <= 1e-12
+    js2 = tmp_path / "ref.json"
+    assert main(["safety", "falsify", "--spec", "G (dist_obstacle >= 0.05)", "--backend",
+                 "reference", "--optimizer", "de", "--budget", "10", "--quiet", "--json",
+                 str(js2)]) == 0
+    assert json.loads(js2.read_text())["objective"]["formula"] == "G (dist_obstacle >= 0.05)"
     assert main(["safety", "falsify", "--spec", "G (foo > 1)", "--budget", "2"]) == 2
     assert main(["safety", "falsify", "--spec", "G x > 0", "--requirement", "reach"]) == 2
     err = capsys.readouterr().err

@@ -176,10 +176,13 @@ _atom = st.builds(lambda s, u, op: Atom(s[0], None, op, round(s[1] + u * (s[2] -
                   _quant, st.floats(0, 1), st.sampled_from(["<=", ">="]))
 _prop = st.builds(Prop, st.sampled_from(["mode", "zone"]), st.sampled_from(["==", "!="]),
                   st.integers(1, 4))
-# state formulas of the exact fragment: at most one varying atom under each max
+# state formulas of the exact fragment (every temporal-free formula; an inf of a max
+# of atoms is decided by branch and bound to 1e-9)
 _state = st.one_of(
     _atom,
     st.builds(lambda a, b: And((a, b)), _atom, _atom),
+    st.builds(lambda a, b: Or((a, b)), _atom, _atom),
+    st.builds(lambda p, a, b: Implies(And((p, a)), b), _prop, _atom, _atom),
     st.builds(Implies, _prop, _atom),
     st.builds(lambda p, a: Or((p, a)), _prop, _atom),
     st.builds(lambda p, a, b: And((Implies(p, a), b)), _prop, _atom, _atom),
@@ -231,9 +234,17 @@ def test_unbounded_G_on_every_run():
         _check(Always(Implies(Prop("mode", "==", 4), Atom("speed", None, "<=", 20.0))), i, 1)
 
 
+def test_inf_of_a_max_by_branch_and_bound():
+    # G (a -> b) with two varying atoms: a certified lower bound within 1e-9 of the inf;
+    # the dense samples (every 0.1 ms on the few cells) bracket it from above
+    f = "G[0, 4] (dist_target <= 40 -> speed <= 3)"
+    r = robustness(f, run(1))
+    assert r.exact
+    fine = sampled_robustness(f, sampled_trace(run(1), 1e-4, extra=[4.0]))
+    assert r.value <= fine + 1e-9 and fine - r.value <= lipschitz(1, "speed") * 1e-4
+
+
 def test_approximations_are_reported():
-    r = robustness("G (vx >= -1 or dist_target <= 30)", run(1))
-    assert not r.exact and "inf of a max" in r.approximations[0]
     r = robustness("G[0, 2] F[0, 1] speed >= 2", run(1))
     assert not r.exact and "nested" in r.approximations[0]
     samp = sampled_robustness("G[0, 2] F[0, 1] speed >= 2", trace(1))
