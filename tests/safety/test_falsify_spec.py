@@ -96,3 +96,11 @@ def test_cli_requirement_json_save_and_replay(tmp_path, capsys):
     assert main(["safety", "falsify", "--spec", "G x > 0", "--requirement", "reach"]) == 2
     err = capsys.readouterr().err
     assert "unknown signal 'foo'" in err and "Traceback" not in err
+
+
+@pytest.mark.slow
+def test_process_pool_measures_the_same_requirement():
+    # workers > 1: each task measures the formula in its process (evaluate_task)
+    a = falsify(S2, optimizer="random", budget=40, seed=2, workers=2, requirement="mode4_time")
+    b = falsify(S2, optimizer="random", budget=40, seed=2, requirement="mode4_time")
+    assert a.history == pytest.approx(b.history, abs=1e-12)
