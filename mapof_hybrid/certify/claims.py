@@ -19,7 +19,8 @@ automaton; this module checks, before any exact arithmetic, that
 Rules names: ``"dwell"`` (minimum dwell ``value`` on the complete graph of the
 modes), ``"dwell_mode_dependent"`` (one ``T_m`` per mode in ``params``, ``value``
 their maximum), ``"unstable_dwell"`` (``params`` ``n_stable``, ``n_unstable``,
-``T_min``; ``value = T_u``), ``"corollary1"``, ``"theorem1"``, ``"eq11"`` (the
+``T_min``; ``value = T_u``), ``"corollary1"``, ``"theorem1"``, ``"eq11"``,
+``"prompt"``, ``"prompt_eq11"`` (the
 MAPOF rules on the graph of Eq. 11; ``params`` ``T_D1``, ``T_t``; ``value = T_D2``)
 and ``"fixed"`` (the automaton itself is the claim; ``value = 0``). A suffix
 ``"+graph"`` marks a graph other than the default one, named in the claim.
@@ -69,7 +70,7 @@ MAX_BITS = 2200
 #: Largest magnitude of a matrix entry and of a time (s).
 MAX_ABS, MAX_TIME = Fraction(10**15), Fraction(10**6)
 
-MAPOF_RULES = ("corollary1", "theorem1", "eq11")
+MAPOF_RULES = ("corollary1", "theorem1", "eq11", "prompt", "prompt_eq11")
 #: The quantity each rules name certifies.
 QUANTITY = {
     "dwell": "minimum dwell time",

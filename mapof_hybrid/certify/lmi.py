@@ -62,6 +62,7 @@ from .certifier import (
     _require_hurwitz,
 )
 from .switching_graph import (
+    MAPOF_AUTOMATON_RULES,
     ClockAutomaton,
     SwitchingGraph,
     critical_dwell,
@@ -79,6 +80,7 @@ __all__ = [
     "max_unstable_dwell",
     "min_dwell_time",
     "min_recovery_dwell",
+    "recovery_certificate",
 ]
 
 Array = NDArray[np.float64]
@@ -401,7 +403,7 @@ def min_recovery_dwell(
         Dwell between stable modes (s), Eq. (27).
     T_t : float
         Maximum time in mode 4 (s), Eq. (26).
-    rules : {"corollary1", "theorem1"}
+    rules : {"corollary1", "theorem1", "eq11", "prompt", "prompt_eq11"}
         See :func:`~mapof_hybrid.certify.switching_graph.mapof_automaton`.
     full : bool
         Use the 4x4 modes of Eq. (17) instead of the 2x2 blocks (same answer, see
@@ -426,9 +428,10 @@ def min_recovery_dwell(
     A = {int(m): M for m, M in mode_matrices(gains).items()} if full else {
         m: block_matrix(gains, m) for m in (1, 2, 3, 4)
     }
-    if rules not in ("theorem1", "corollary1", "eq11"):
+    if rules not in MAPOF_AUTOMATON_RULES:
         raise ParameterError(
-            f"rules must be 'theorem1', 'corollary1' or 'eq11', got {rules!r}"
+            f"rules must be one of {', '.join(map(repr, MAPOF_AUTOMATON_RULES))}, "
+            f"got {rules!r}"
         )
     if graph is not None and not isinstance(graph, SwitchingGraph):
         raise ParameterError(f"graph must be a SwitchingGraph, got {graph!r}")
@@ -486,3 +489,70 @@ def min_recovery_dwell(
         cert = replace(cert, lower_bound=0.0 if lb is None else lb,
                        witness=_witness_dict(wit, A, make, cert.value))
     return cert
+
+
+def recovery_certificate(
+    gains: Gains,
+    *,
+    T_D1: float,
+    T_D2: float,
+    T_t: float,
+    rules: str = "corollary1",
+    segments: int = 16,
+    gamma: float = 1e3,
+    route: str = "fast",
+) -> DwellCertificate:
+    """Certify the MAPOF rules at *given* dwell times (no search).
+
+    The claim is that of :func:`min_recovery_dwell` (rules name, the graph of Eq. 11,
+    ``T_D1``, ``T_t``, ``value = T_D2``), so the certificate verifies ``against=gains``
+    and names the rules it holds for; a design (``mapof_hybrid.studies.design``) ships
+    it for its own dwell times.
+
+    Parameters
+    ----------
+    gains : Gains
+    T_D1, T_D2, T_t : float
+        Dwell times (s), ``T_D2 >= T_D1``; ``T_t`` the maximum time in mode 4 (Eq. 26).
+    rules : str
+        One of :data:`~mapof_hybrid.certify.switching_graph.MAPOF_AUTOMATON_RULES`.
+    segments, gamma, route
+        As in :func:`min_recovery_dwell`.
+
+    Returns
+    -------
+    DwellCertificate
+        Verified, on the 2x2 blocks of Eq. (17).
+
+    Raises
+    ------
+    CertificateError
+        No certificate at these dwell times (infeasible, or the answer did not verify).
+    ParameterError
+        Bad times or rules.
+    """
+    from ..model.modes import block_matrix
+
+    T_D1 = _positive_time("T_D1", T_D1)
+    T_D2 = _positive_time("T_D2", T_D2)
+    T_t = _positive_time("T_t", T_t)
+    if rules not in MAPOF_AUTOMATON_RULES:
+        raise ParameterError(
+            f"rules must be one of {', '.join(map(repr, MAPOF_AUTOMATON_RULES))}, "
+            f"got {rules!r}"
+        )
+    A = {m: block_matrix(gains, m) for m in (1, 2, 3, 4)}
+    run = _Certifier(A, "pwl", segments, gamma, route)
+    run.single = True
+    claim = {**_graph_claim(mapof_graph(), mapof_graph(), rules),
+             "params": {"T_D1": Fraction(T_D1), "T_t": Fraction(T_t)}}
+    aut = mapof_automaton(T_D1=T_D1, T_D2=T_D2, T_t=T_t, rules=rules)
+    out = run(aut, T_D2, "T_D2", claim)
+    if out is None:
+        assert run.last_failure is not None  # internal invariant, not an input check
+        raise CertificateError(
+            f"no certificate for the {rules} rules at T_D1 = {T_D1:g} s, T_D2 = {T_D2:g} s, "
+            f"T_t = {T_t:g} s: {run.last_failure}",
+            status=run.last_failure.status, condition=run.last_failure.condition,
+        )
+    return out

@@ -33,6 +33,7 @@ from numpy.typing import NDArray
 from ..errors import ParameterError
 
 __all__ = [
+    "MAPOF_AUTOMATON_RULES",
     "ClockAutomaton",
     "Edge",
     "Location",
@@ -48,6 +49,9 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
+
+#: Rules names :func:`mapof_automaton` builds (``docs/certificates.md``, ``docs/design.md``).
+MAPOF_AUTOMATON_RULES = ("corollary1", "theorem1", "eq11", "prompt", "prompt_eq11")
 
 
 def _frac(name: str, value: float | Fraction) -> Fraction:
@@ -272,12 +276,24 @@ def mapof_automaton(
     stable visits is allowed and no ``T_D2`` stabilises (``rho(exp(A_4 T_t)) > 1``).
     (The bullets before Eq. 11 would give ``p* -> 4`` after ``T_D1``; for the paper's
     gains 4 (0.5 s), 2 (1.6 s), ... then diverges: see ``docs/certificates.md``.)
+
+    ``rules="prompt"`` (the PROMPT remedy of :mod:`mapof_hybrid.model.supervisor`, not
+    in the paper): as ``corollary1``, but the attraction location ``1`` (entered from a
+    stable mode) may switch to 2, 3 or 4 at once; every location entered from mode 4,
+    ``1*`` included, is still held ``T_D2`` (the hold after the unstable mode the text
+    after Corollary 1 prescribes). ``rules="prompt_eq11"``: the supervisor's
+    ``Rules.PROMPT`` exactly (edge for edge, tested by enumerating its steps): ``1`` and
+    ``1*`` are left at once for any mode, every stable location enters 4 at once;
+    like ``eq11`` it allows 4, 1*, 4, ... and no ``T_D2`` stabilises it.
+    ``docs/design.md`` compares the readings.
     """
     g = mapof_graph() if graph is None else graph
-    if rules not in ("theorem1", "corollary1", "eq11"):
+    if rules not in MAPOF_AUTOMATON_RULES:
         raise ParameterError(
-            f"rules must be 'theorem1', 'corollary1' or 'eq11', got {rules!r}"
+            f"rules must be one of {', '.join(map(repr, MAPOF_AUTOMATON_RULES))}, "
+            f"got {rules!r}"
         )
+    prompt = rules in ("prompt", "prompt_eq11")
     d1, d2, tt = _frac("T_D1", T_D1), _frac("T_D2", T_D2), _frac("T_t", T_t)
     if d2 < d1:
         raise ParameterError(f"T_D2 must be >= T_D1 (Section III-C), got {d2} < {d1}")
@@ -293,9 +309,13 @@ def mapof_automaton(
             if src not in names:
                 continue
             for q in g.successors(p):
-                if q != 4:
+                if prompt and p == 1 and (src == "1" or rules == "prompt_eq11"):
+                    # PROMPT: attraction is left for any other mode at once
+                    edges.append(Edge(src, str(q), Fraction(0)))
+                elif q != 4:
                     edges.append(Edge(src, str(q), start))
-                elif rules == "eq11" or (rules == "corollary1" and src == str(p)):
+                elif rules in ("eq11", "prompt_eq11") or (
+                        rules in ("corollary1", "prompt") and src == str(p)):
                     edges.append(Edge(src, "4", Fraction(0)))
                 else:
                     edges.append(Edge(src, "4", start))

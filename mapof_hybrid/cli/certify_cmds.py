@@ -17,6 +17,12 @@ from ._common import (
 )
 from ._progress import add_quiet_argument, step_printer
 
+#: ``--rules`` choices: the automaton names, plus the supervisor's names (model.supervisor
+#: Rules) mapped to the automaton each is certified under (docs/design.md).
+_RULES = {"corollary1": "corollary1", "theorem1": "theorem1", "eq11": "eq11",
+          "prompt": "prompt", "prompt_eq11": "prompt_eq11",
+          "corollary": "corollary1", "theorem": "theorem1"}
+
 
 def _add_certify(sub: Any) -> None:
     p = sub.add_parser(
@@ -32,8 +38,11 @@ def _add_certify(sub: Any) -> None:
                    help="T_D1 used in the T_D2 certificate, s (default: the paper's 1.60)")
     p.add_argument("--segments", type=positive_int, default=16,
                    help="pieces of the piecewise-linear P(tau) (default 16)")
-    p.add_argument("--rules", choices=["corollary1", "theorem1", "eq11"], default="corollary1",
-                   help="switching rules for T_D2 (see switching_graph.mapof_automaton)")
+    p.add_argument("--rules", choices=list(_RULES), default="corollary1",
+                   help="switching rules for T_D2 (see switching_graph.mapof_automaton): "
+                   "corollary1, theorem1, eq11 (Eq. 11 literally), prompt (the PROMPT "
+                   "remedy, T_D2 held after mode 4), prompt_eq11 (the supervisor's PROMPT "
+                   "literally); also the supervisor's names corollary, theorem")
     p.add_argument("--json", metavar="FILE", type=output_file,
                    help="also write values and certificates as JSON")
     p.add_argument("--verify", metavar="FILE.json", type=input_file,
@@ -90,6 +99,7 @@ def _cmd_certify(args: argparse.Namespace) -> int:
     from ..studies.compare import compare_dwell_times
 
     gains = gains_from_args(args)
+    args.rules = _RULES[args.rules]
     cmp = compare_dwell_times(
         gains, T_t=args.T_t, T_D1=args.T_D1, segments=args.segments, rules=args.rules,
         progress=step_printer(args), route=args.route,
