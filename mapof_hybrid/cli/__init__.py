@@ -32,6 +32,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "narrative_cmds",
     "safety_cmds",
     "baselines_cmds",
+    "design_cmds",
 )
 
 Command = tuple[Callable[[Any], None], Callable[[argparse.Namespace], int]]

@@ -4,14 +4,30 @@ Gain sweeps on the executor of :mod:`mapof_hybrid.runtime` (:mod:`~mapof_hybrid.
 what one gain point computes: :mod:`~mapof_hybrid.studies.sweep_point`), the comparison
 of the paper's dwell times with certified ones (:mod:`~mapof_hybrid.studies.compare`) and
 Scenario 1's narrative against the open quantities of the partition
-(:mod:`~mapof_hybrid.studies.narrative`).
+(:mod:`~mapof_hybrid.studies.narrative`), and the certified design search with its
+bundles (:mod:`~mapof_hybrid.studies.design`, :mod:`~mapof_hybrid.studies.bundle`).
 """
 
 from __future__ import annotations
 
+from .bundle import (
+    BundleError,
+    BundleReport,
+    bundle_files,
+    verify_bundle,
+)
 from .compare import (
     DwellComparison,
     compare_dwell_times,
+)
+from .design import (
+    CertifierUnavailableError,
+    Design,
+    DesignBudget,
+    DesignResult,
+    ScenarioClass,
+    design_search,
+    pareto_front,
 )
 from .narrative import (
     NarrativeCase,
@@ -36,6 +52,17 @@ from .sweep_point import (
 )
 
 __all__ = [
+    "bundle_files",
+    "BundleError",
+    "BundleReport",
+    "CertifierUnavailableError",
+    "Design",
+    "DesignBudget",
+    "DesignResult",
+    "design_search",
+    "pareto_front",
+    "ScenarioClass",
+    "verify_bundle",
     "claim_changes",
     "compare_dwell_times",
     "DwellComparison",

@@ -1,0 +1,281 @@
+"""Design search and bundles (studies.design, studies.bundle, ``mapof-hybrid design``).
+
+The region certifier is injected: these tests use the FAKE of design_fakes.py (not
+sound; the signature of safety.region), so what is tested is the search and the bundle
+logic: screening, the Pareto front, the files, their verification and tamper detection.
+Independent values: hand-made point sets for the front, the paper's printed starts for
+the preset box, the reference simulator (sim.exact.simulate) for the time to target.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+
+import numpy as np
+import pytest
+from design_fakes import CALLS, fake_certify_leaf, fake_certify_region
+
+from mapof_hybrid.cli import main
+from mapof_hybrid.errors import CertificateError, MapofError, ParameterError
+from mapof_hybrid.model import paper
+from mapof_hybrid.model.params import DwellTimes, Gains
+from mapof_hybrid.model.supervisor import Rules
+from mapof_hybrid.sim.exact import simulate
+from mapof_hybrid.studies.bundle import BundleError, bundle_files, verify_bundle
+from mapof_hybrid.studies.design import (
+    DEFAULT_CERTIFY_REGION,
+    CertifierUnavailableError,
+    Design,
+    DesignBudget,
+    ScenarioClass,
+    design_search,
+    pareto_front,
+    resolve_certifier,
+)
+
+
+# --------------------------------------------------------------------------- pure parts
+def test_pareto_front_against_brute_force():
+    pts = [(10.0, 1.0), (12.0, 2.0), (11.0, 0.5), (15.0, 2.0), (9.0, 0.2), (10.0, 1.0),
+           (8.0, math.nan)]
+    # (11, .5) dominated by (10, 1); (15, 2) by (12, 2); the duplicate (10, 1) is kept
+    # twice (neither strictly dominates); nan is never on the front
+    assert pareto_front(pts) == [4, 0, 5, 1]
+    rng = np.random.default_rng(1)
+    P = [tuple(p) for p in rng.random((40, 2))]
+    want = [i for i, (t, c) in enumerate(P)
+            if not any(t2 <= t and c2 >= c and (t2, c2) != (t, c) for t2, c2 in P)]
+    assert sorted(pareto_front(P)) == want
+
+
+def test_preset_box_is_the_papers_start_line_with_margins():
+    xs = [s[0] for s in paper.SCENARIO_2_STARTS]
+    ys = [s[1] for s in paper.SCENARIO_2_STARTS]
+    sc = ScenarioClass.preset("scenario2")
+    assert sc.lo == (min(xs) - 2, min(ys) - 1, 0.0, 0.0)
+    assert sc.hi == (max(xs) + 2, max(ys) + 1, 0.0, 0.0)
+    assert sc.scenario.obstacles == paper.SCENARIO_2.obstacles
+    s = sc.sample(9)
+    assert len(s) == 9 and s[0] == (sc.lo[0], sc.lo[1], 0.0, 0.0)
+    assert s[-1] == (sc.hi[0], sc.hi[1], 0.0, 0.0)
+    with pytest.raises(ParameterError, match="fixes them"):
+        ScenarioClass.preset("scenario2-layouts")
+    with pytest.raises(ParameterError, match="sample size"):
+        sc.sample(0)
+
+
+def test_design_record_round_trip_and_bad_input():
+    d = Design(paper.GAINS, paper.DWELL, Rules.PROMPT, label="x")
+    assert Design.from_dict(d.as_dict()) == d
+    assert d.certified_rules == "prompt"
+    with pytest.raises(ParameterError, match="rules"):
+        Design(paper.GAINS, paper.DWELL, "quick")
+    with pytest.raises(ParameterError, match="T_t"):
+        Design(paper.GAINS, paper.DWELL, T_t=0.0)
+    with pytest.raises(ParameterError, match="gains"):
+        Design.from_dict({"dwell": {}})
+
+
+def test_certifier_resolution():
+    with pytest.raises(CertifierUnavailableError, match="not available"):
+        resolve_certifier("mapof_hybrid.safety.no_such_module:certify_region")
+    with pytest.raises(CertifierUnavailableError):
+        resolve_certifier("mapof_hybrid.safety.space:no_such_function")
+    with pytest.raises(ParameterError):
+        resolve_certifier("no colon")
+    assert resolve_certifier(fake_certify_region) is fake_certify_region
+    if importlib.util.find_spec("mapof_hybrid.safety.region") is None:
+        with pytest.raises(CertifierUnavailableError):
+            resolve_certifier(DEFAULT_CERTIFY_REGION)
+        with pytest.raises(CertifierUnavailableError):
+            design_search(budget=DesignBudget.quick(), candidates=[])
+    else:
+        assert callable(resolve_certifier(DEFAULT_CERTIFY_REGION))
+
+
+# --------------------------------------------------------------------------- the search
+SC = ScenarioClass.preset("scenario2")
+BUDGET = DesignBudget(n_sample=9, falsify_budget=8, refine=1, max_certify=2,
+                      k_eta=(2.4, 3.0), k_d=(4.37,), T_D2=(6.25,),
+                      rules=(Rules.COROLLARY,))
+
+
+@pytest.fixture(scope="module")
+def search(tmp_path_factory):
+    out = tmp_path_factory.mktemp("design")
+    CALLS["region"] = 0
+    res = design_search(SC, budget=BUDGET, certify_region=fake_certify_region,
+                        executor={"out": str(out / "search")}, certified_store={},
+                        segments=8)
+    return res, out
+
+
+def test_search_screens_refines_and_certifies(search):
+    res, out = search
+    keys = [s["key"] for s in res.screened]
+    assert len(keys) == len(set(keys))
+    assert set(res.references) == {"paper", "prompt", "k_eta limit"}
+    assert any(k.startswith("corollary|") and "|2.4|" not in k and "|3.0|" not in k
+               and "|3.77|" not in k for k in keys)  # a refined k_eta
+    assert (out / "search.coarse.jsonl").exists()
+    assert 1 <= len(res.certified) <= BUDGET.max_certify
+    assert CALLS["region"] == len(res.certified)  # only survivors reach the certifier
+    for rec in res.certified.values():
+        assert next(s for s in res.screened if s["key"] == rec["key"])["passed"]
+    assert res.front
+    for k in res.front:
+        assert res.certified[k]["stability"]["verified"]
+        assert res.certified[k]["safety"]["verdict"] == "proved"
+
+
+def test_time_to_target_matches_the_reference_simulator(search):
+    res, _ = search
+    rec = res.certified[res.front[0]]
+    d = Design.from_dict(rec["design"])
+    ts = []
+    for s in SC.sample(BUDGET.n_sample):
+        tr = simulate(SC.scenario_at(s), d.gains, SC.geometry, d.dwell, rules=d.rules,
+                      horizon=SC.horizon)
+        ts.append(tr.time_to_target)
+    assert rec["sample"]["median"] == pytest.approx(float(np.median(ts)), rel=1e-9)
+    assert rec["sample"]["worst"] == pytest.approx(max(ts), rel=1e-9)
+
+
+def test_resume_reuses_screening_and_certification(search):
+    res, out = search
+    store = dict(res.certified)
+    calls = CALLS["region"]
+    again = design_search(SC, budget=BUDGET, certify_region=fake_certify_region,
+                          executor={"out": str(out / "search")}, certified_store=store,
+                          segments=8)
+    assert CALLS["region"] == calls
+    assert again.front == res.front
+    assert [s["key"] for s in again.screened] == [s["key"] for s in res.screened]
+
+
+# --------------------------------------------------------------------------- bundles
+@pytest.fixture(scope="module")
+def bundle(search):
+    res, _ = search
+    return bundle_files(res.certified[res.front[0]], SC)
+
+
+def test_bundle_layout(bundle):
+    d = json.loads(bundle["design.json"])
+    assert list(d) == ["gains", "dwell", "rules", "geometry", "scenario_class", "safety",
+                       "time_to_target", "stability"]
+    assert set(d["gains"]) == {"k_eta", "k_zeta", "k_d", "k_g"}
+    assert set(d["dwell"]) == {"T_D1", "T_D2"}
+    assert set(d["safety"]) == {"verdict", "area_fractions", "clearance_lower_bound"}
+    assert set(d["time_to_target"]) == {"median", "worst"}
+    assert d["stability"] == {"certificates": ["stability_T_D2.json"], "verified": True}
+    assert "Design bundle" in bundle["README.md"]
+    w = json.loads(bundle["worst_run.json"])
+    assert {"start", "target", "obstacles", "start_velocity"} <= set(w)
+
+
+def test_bundle_verifies(bundle):
+    rep = verify_bundle(bundle, certify_leaf=fake_certify_leaf)
+    assert rep.certificates == 1 and rep.conditions > 0
+    assert rep.leaves_recertified == 4 and rep.runs_resimulated == BUDGET.n_sample
+
+
+def _edit(bundle, name, fn):
+    files = dict(bundle)
+    d = json.loads(files[name])
+    fn(d)
+    files[name] = json.dumps(d)
+    return files
+
+
+TAMPER = {
+    "k_eta": ("design.json", lambda d: d["gains"].update(k_eta=d["gains"]["k_eta"] + 0.01),
+              "certificate:against"),
+    "k_zeta": ("design.json", lambda d: d["gains"].update(k_zeta=21.0), "certificate:against"),
+    "T_D1": ("design.json", lambda d: d["dwell"].update(T_D1=1.5), "dwell"),
+    "T_D2": ("design.json", lambda d: d["dwell"].update(T_D2=7.0), "dwell"),
+    "rules": ("design.json",
+              lambda d: d.update(rules="theorem" if d["rules"] != "theorem" else "prompt"),
+              "rules"),
+    "cert value": ("stability_T_D2.json", lambda d: d.update(value=5.0), "certificate:value"),
+    "cert P": ("stability_T_D2.json",
+               lambda d: d["P"]["1"][0][0].__setitem__(0, "1/1000"), "certificate"),
+    "cert rules": ("stability_T_D2.json",
+                   lambda d: d.update(rules="theorem1" if d["rules"] != "theorem1"
+                                      else "prompt"), "certificate"),
+    "median": ("design.json", lambda d: d["time_to_target"].update(median=1.0),
+               "time_to_target"),
+    "verdict": ("design.json", lambda d: d["safety"].update(verdict="violated"), "safety"),
+    "leaf bound": ("safety_map.json",
+                   lambda d: d["leaves"][0].update(clearance_lower_bound=99.0), "leaf"),
+    "fractions": ("safety_map.json", lambda d: d["area_fractions"].update(safe=0.5), "safety"),
+    "extra key": ("design.json", lambda d: d.update(note="x"), "format"),
+    "verified": ("design.json", lambda d: d["stability"].update(certificates=[]), "stability"),
+}
+
+
+@pytest.mark.parametrize("what", sorted(TAMPER))
+def test_tampered_bundle_fails_with_a_named_error(bundle, what):
+    name, fn, cond = TAMPER[what]
+    files = _edit(bundle, name, fn)
+    if what == "fractions":  # keep the summary consistent so the leaves are what fails
+        d = json.loads(files["design.json"])
+        d["safety"]["area_fractions"]["safe"] = 0.5
+        files["design.json"] = json.dumps(d)
+    with pytest.raises(BundleError) as exc:
+        verify_bundle(files, certify_leaf=fake_certify_leaf)
+    assert isinstance(exc.value, CertificateError)
+    assert exc.value.condition.startswith(cond), (exc.value.condition, str(exc.value))
+
+
+def test_missing_file_is_a_format_error(bundle):
+    files = dict(bundle)
+    del files["stability_T_D2.json"]
+    with pytest.raises(BundleError, match="missing"):
+        verify_bundle(files, certify_leaf=fake_certify_leaf)
+
+
+def test_unverified_stability_is_reported_not_hidden():
+    """A design whose dwell times cannot be certified (T_D2 below the bracket) says so."""
+    from mapof_hybrid.studies.design import certify_candidate
+
+    d = Design(paper.GAINS, DwellTimes(1.6, 2.0), Rules.COROLLARY)
+    rec = certify_candidate(d, SC, certify_region=None, segments=4)
+    assert rec["stability"]["verified"] is False and rec["stability"]["error"]
+    assert rec["safety"] is None
+
+
+# --------------------------------------------------------------------------- CLI
+def test_cli_design_and_verify(tmp_path, capsys):
+    out = tmp_path / "bundles"
+    argv = ["design", "--quick", "--out", str(out), "--certifier",
+            "design_fakes:fake_certify_region", "--quiet"]
+    assert main(argv) == 0
+    text = capsys.readouterr().out
+    assert "reference paper" in text and "on the front" in text
+    dirs = sorted(p for p in out.iterdir() if p.name.startswith("design_"))
+    assert dirs
+    assert main(["design", "--verify", str(out), "--certify-leaf",
+                 "design_fakes:fake_certify_leaf"]) == 0
+    assert "verified" in capsys.readouterr().out
+    p = dirs[0] / "design.json"
+    d = json.loads(p.read_text())
+    d["gains"]["k_g"] += 0.1
+    p.write_text(json.dumps(d))
+    assert main(["design", "--verify", str(dirs[0]), "--certify-leaf",
+                 "design_fakes:fake_certify_leaf"]) == 2
+    err = capsys.readouterr().err
+    assert "bundle rejected" in err and "Traceback" not in err
+
+
+def test_cli_needs_out_or_verify(capsys):
+    assert main(["design"]) == 2
+    assert "--out" in capsys.readouterr().err
+
+
+def test_errors_are_mapof_errors():
+    assert issubclass(CertifierUnavailableError, MapofError)
+    assert issubclass(BundleError, CertificateError)
+    assert Gains  # the public values the records rebuild
