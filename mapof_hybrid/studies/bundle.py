@@ -102,11 +102,15 @@ def bundle_files(record: Mapping[str, Any], sclass: ScenarioClass) -> dict[str, 
         "stability_T_D2.json": json.dumps(stab["certificate"], indent=1)
         if stab["certificate"] else json.dumps({"error": stab["error"]}),
         "safety_map.json": json.dumps(safety_map, indent=1),
-        "sample.json": json.dumps({"starts": [list(s) for s in starts],
-                                   "time_to_target": sample["times"]}, indent=1),
+        "sample.json": json.dumps({
+            "starts": [list(s) for s in starts], "time_to_target": sample["times"],
+            "min_clearance": sample["min_clearance"],
+            "max_mode4_stay": sample["max_mode4_stay"],
+            "runs_outside_certified_rules": sample.get("runs_outside_certified_rules")},
+            indent=1),
         "worst_run.json": json.dumps(wr, indent=2),
     }
-    out["README.md"] = _readme(design, stab, d)
+    out["README.md"] = _readme(design, stab, d, sample)
     return out
 
 
@@ -114,7 +118,8 @@ def _fmt(v: Any) -> str:
     return "-" if v is None else f"{v:.4g}" if isinstance(v, float) else str(v)
 
 
-def _readme(design: Mapping[str, Any], stab: Mapping[str, Any], d: Design) -> str:
+def _readme(design: Mapping[str, Any], stab: Mapping[str, Any], d: Design,
+            sample: Mapping[str, Any]) -> str:
     g, w, s, t = design["gains"], design["dwell"], design["safety"], design["time_to_target"]
     fr = s["area_fractions"] or {}
     lines = [
@@ -133,6 +138,12 @@ def _readme(design: Mapping[str, Any], stab: Mapping[str, Any], d: Design) -> st
         f"{'verified' if stab['verified'] else 'NOT certified: ' + stab['error']}.",
         f"- Time to target over the fixed sample of starts: median {_fmt(t['median'])} s, "
         f"worst {_fmt(t['worst'])} s (exact runs; a sample, not a bound).",
+        f"- Over the sample: longest mode-4 stay {_fmt(sample['max_mode4_stay'])} s (the "
+        f"certificate assumes <= T_t = {d.T_t:g} s); "
+        f"{_fmt(sample.get('runs_outside_certified_rules'))} of {sample['n']} runs make a "
+        "switch the certified rules do not allow (Eq. 11 lets a mode entered from 4 "
+        "re-enter 4 before T_D2; docs/design.md), so the stability certificate covers "
+        "the others.",
         "",
         "Re-check without the solver: `mapof-hybrid design --verify DIR`.",
         "Replay the slowest run: `simulate --scenario worst_run.json` with the gains above "

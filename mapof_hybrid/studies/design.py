@@ -58,6 +58,7 @@ __all__ = [
     "certify_candidate",
     "coarse_grid",
     "design_search",
+    "outside_rules",
     "pareto_front",
     "reference_designs",
     "resolve_certifier",
@@ -285,6 +286,34 @@ def _mode4_stays(r: Any) -> list[float]:
     return out
 
 
+def outside_rules(events: Sequence[Any], design: Design) -> int:
+    """Switches of one run that its stability certificate's automaton does not allow.
+
+    Each stay after the first (the initial mode may be left at once, see
+    :mod:`mapof_hybrid.model.supervisor`) is located (``p`` or ``p*``, entered from 4 or
+    not) and its length compared with the guard of its edge in
+    ``mapof_automaton(rules=design.certified_rules)``: a shorter stay (e.g. ``p* -> 4``
+    before ``T_D2``, which the supervisor's Eq. (11) allows and the certified rules do
+    not) is a switch the certificate says nothing about.
+    """
+    from ..certify.switching_graph import mapof_automaton
+
+    aut = mapof_automaton(T_D1=design.dwell.T_D1, T_D2=design.dwell.T_D2, T_t=design.T_t,
+                          rules=design.certified_rules)
+    guard = {(e.src, e.dst): float(e.after) for e in aut.edges}
+    bad = 0
+    for k in range(1, len(events)):
+        a, b = events[k - 1], events[k]
+        m = int(a.to_mode)
+        src = f"{m}*" if int(a.from_mode) == 4 and m != 4 else str(m)
+        n = int(b.to_mode)
+        dst = f"{n}*" if m == 4 else str(n)
+        need = guard.get((src, dst))
+        if need is None or (b.t - a.t) < need - 1e-9 * max(1.0, b.t):
+            bad += 1
+    return bad
+
+
 def _or_inf(t: float | None) -> float:
     return math.inf if t is None else t
 
@@ -300,6 +329,7 @@ def sample_runs(design: Design, sclass: ScenarioClass, n: int) -> dict[str, Any]
     ttt = [r.time_to_target for r in rs]
     clear = [min(r.clearance) if r.clearance else math.inf for r in rs]
     m4 = [max(_mode4_stays(r), default=0.0) for r in rs]
+    outside = [outside_rules(r.events, design) for r in rs]
     reached = [t for t in ttt if t is not None]
     worst = max(range(len(rs)), key=lambda i: _or_inf(ttt[i]))
     return {
@@ -308,6 +338,7 @@ def sample_runs(design: Design, sclass: ScenarioClass, n: int) -> dict[str, Any]
         "worst": None if len(reached) < len(rs) else float(max(reached)),
         "worst_index": worst, "worst_start": list(starts[worst]),
         "min_clearance": float(min(clear)), "max_mode4_stay": float(max(m4)),
+        "runs_outside_certified_rules": sum(o > 0 for o in outside),
         "times": [None if t is None else float(t) for t in ttt],
     }
 
@@ -336,8 +367,15 @@ def screen_task(task: dict[str, Any]) -> dict[str, Any]:
     elif runs["min_clearance"] <= sc.radius:
         reason = f"a sampled run comes within {runs['min_clearance']:.4g} m of an obstacle"
     elif runs["max_mode4_stay"] > d.T_t:
-        reason = (f"a sampled mode-4 stay lasts {runs['max_mode4_stay']:.4g} s > T_t = "
-                  f"{d.T_t:g} s")
+        # T_t is the stability certificate's assumption (Eq. 26): take the smallest
+        # value of the ladder the sample does not refute (a sample cannot prove it)
+        up = [t for t in task.get("T_t_ladder", ()) if t >= runs["max_mode4_stay"]]
+        if up:
+            d = replace(d, T_t=float(min(up)))
+            out["design"] = d.as_dict()
+        else:
+            reason = (f"a sampled mode-4 stay lasts {runs['max_mode4_stay']:.4g} s > T_t = "
+                      f"{d.T_t:g} s")
     budget = int(task["falsify_budget"])
     if not reason and budget > 0:
         space = SearchSpace(start=Box((sc.lo[0], sc.hi[0]), (sc.lo[1], sc.hi[1])),
@@ -372,6 +410,8 @@ class DesignBudget:
     T_D2: tuple[float, ...] = (4.5, 6.25)
     rules: tuple[Rules, ...] = (Rules.COROLLARY, Rules.PROMPT)
     T_t: float = paper.T_T
+    #: Values ``T_t`` may be raised to when a sampled mode-4 stay exceeds it.
+    T_t_ladder: tuple[float, ...] = (0.75, 1.0)
 
     @classmethod
     def quick(cls) -> DesignBudget:
@@ -423,11 +463,26 @@ def _neighbours(d: Design, budget: DesignBudget, round_: int) -> list[Design]:
 
 
 # --------------------------------------------------------------------------- certify
+def _stability(design: Design, segments: int, stab: dict[str, Any]) -> None:
+    from ..certify.lmi import recovery_certificate
+    from ..errors import CertificateError
+
+    try:
+        c = recovery_certificate(design.gains, T_D1=design.dwell.T_D1,
+                                 T_D2=design.dwell.T_D2, T_t=design.T_t,
+                                 rules=design.certified_rules, segments=segments)
+        c.verify(against=design.gains)
+        stab.update(certificate=c.to_dict(), verified=True)
+    except CertificateError as exc:
+        stab["error"] = str(exc)
+
+
 def certify_candidate(design: Design, sclass: ScenarioClass, *,
                       certify_region: Callable[..., Any] | None,
                       segments: int = 16,
                       region_options: Mapping[str, Any] | None = None,
-                      progress: Callable[[str], None] | None = None) -> dict[str, Any]:
+                      progress: Callable[[str], None] | None = None,
+                      stability: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """Stability (LMI, verified against the gains) and, with ``certify_region``, the
     region certificate of reach-avoid over ``sclass``'s start box.
 
@@ -437,19 +492,12 @@ def certify_candidate(design: Design, sclass: ScenarioClass, *,
         ``stability``: ``{"certificate": dict | None, "verified": bool, "error": str}``;
         ``safety``: the region map's ``as_dict()`` (plus ``method``) or None.
     """
-    from ..certify.lmi import recovery_certificate
-    from ..errors import CertificateError
-
     stab: dict[str, Any] = {"certificate": None, "verified": False, "error": "",
                             "rules": design.certified_rules, "T_t": design.T_t}
-    try:
-        c = recovery_certificate(design.gains, T_D1=design.dwell.T_D1,
-                                 T_D2=design.dwell.T_D2, T_t=design.T_t,
-                                 rules=design.certified_rules, segments=segments)
-        c.verify(against=design.gains)
-        stab.update(certificate=c.to_dict(), verified=True)
-    except CertificateError as exc:
-        stab["error"] = str(exc)
+    if stability is not None:  # computed already (design_search: the LMI first)
+        stab = dict(stability)
+    else:
+        _stability(design, segments, stab)
     safety = None
     if certify_region is not None:
         opts = dict(region_options or {})
@@ -485,7 +533,8 @@ class DesignResult:
     ``screened``: every screening record (task order); ``certified``: key -> record of
     :func:`certify_candidate` with ``design`` and ``sample``; ``front``: keys of the
     Pareto front (median time to target vs certified clearance), fastest first;
-    ``references``: key per reference design label.
+    ``references``: key per reference design label; ``stability``: key -> whether the
+    LMI certificate of each screening survivor verified (and why not).
     """
 
     sclass: ScenarioClass
@@ -494,11 +543,13 @@ class DesignResult:
     front: tuple[str, ...]
     references: dict[str, str]
     budget: DesignBudget
+    stability: dict[str, dict[str, Any]] = field(default_factory=dict)
 
     def as_dict(self) -> dict[str, Any]:
         return {"scenario_class": self.sclass.as_dict(), "screened": list(self.screened),
                 "certified": self.certified, "front": list(self.front),
                 "references": self.references,
+                "stability": self.stability,
                 "budget": {"n_sample": self.budget.n_sample,
                            "falsify_budget": self.budget.falsify_budget,
                            "refine": self.budget.refine, "max_certify": self.budget.max_certify}}
@@ -567,7 +618,7 @@ def design_search(
     def screen(designs: list[Design], stage: str) -> list[dict[str, Any]]:
         tasks = [{"key": d.key, "design": d.as_dict(), "scenario_class": sclass.as_dict(),
                   "n_sample": budget.n_sample, "falsify_budget": budget.falsify_budget,
-                  "seed": seed} for d in designs]
+                  "T_t_ladder": list(budget.T_t_ladder), "seed": seed} for d in designs]
         say(f"{stage}: screening {len(tasks)} designs ({budget.n_sample} sampled starts, "
             f"falsifier budget {budget.falsify_budget})")
         path = None if out_path is None else f"{out_path}.{stage}.jsonl"
@@ -587,28 +638,43 @@ def design_search(
             screened += screen(new, f"refine{r + 1}")
     survivors = sorted((s for s in screened if s["passed"]),
                        key=lambda s: s["sample"]["median"])
-    chosen = survivors[:budget.max_certify]
-    say(f"{len(survivors)} of {len(screened)} designs survived screening; certifying "
-        f"{len(chosen)}")
+    say(f"{len(survivors)} of {len(screened)} designs survived screening")
     store: Any = {} if certified_store is None else certified_store
     certified: dict[str, dict[str, Any]] = {}
-    for s in chosen:
-        d = Design.from_dict(s["design"])
+    stable: dict[str, dict[str, Any]] = {}
+    for s in survivors:  # the LMI first (about a second each), fastest first
         if s["key"] in store:
             certified[s["key"]] = store[s["key"]]
             continue
+        d = Design.from_dict(s["design"])
+        stable[s["key"]] = certify_candidate(d, sclass, certify_region=None,
+                                             segments=segments)["stability"]
+    ok = [s for s in survivors if (certified[s["key"]]["stability"]["verified"]
+                                   if s["key"] in certified
+                                   else stable[s["key"]]["verified"])]
+    say(f"{len(ok)} with a verified stability certificate; region certificate for the "
+        f"{min(len(ok), budget.max_certify)} fastest")
+    for s in ok[:budget.max_certify]:
+        if s["key"] in certified:
+            continue
+        d = Design.from_dict(s["design"])
         say(f"certifying {d.key}")
-        rec = certify_candidate(d, sclass, certify_region=cert_fn, segments=segments,
-                                region_options=region_options)
+        rec = {"stability": stable[s["key"]], "safety": None}
+        if cert_fn is not None:
+            rec = certify_candidate(d, sclass, certify_region=cert_fn, segments=segments,
+                                    region_options=region_options, stability=rec["stability"])
         rec.update(key=s["key"], design=s["design"], sample=s["sample"])
         store[s["key"]] = rec
         certified[s["key"]] = rec
         v = rec["safety"]["verdict"] if rec["safety"] else "not certified"
-        say(f"  stability {'verified' if rec['stability']['verified'] else 'no'}; "
-            f"reach-avoid {v}")
+        say(f"  reach-avoid {v}")
     keys = [k for k, rec in certified.items() if _proved(rec)]
     pts = [(certified[k]["sample"]["median"], certified[k]["safety"]["clearance_lower_bound"])
            for k in keys]
     front = tuple(keys[i] for i in pareto_front(pts))
+    stab_summary = {k: {"verified": v["verified"], "error": v["error"]}
+                    for k, v in stable.items()}
+    stab_summary.update({k: {"verified": r["stability"]["verified"],
+                             "error": r["stability"]["error"]} for k, r in certified.items()})
     return DesignResult(sclass, tuple(screened), certified, front,
-                        {d.label: d.key for d in refs}, budget)
+                        {d.label: d.key for d in refs}, budget, stab_summary)

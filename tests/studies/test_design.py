@@ -279,3 +279,22 @@ def test_errors_are_mapof_errors():
     assert issubclass(CertifierUnavailableError, MapofError)
     assert issubclass(BundleError, CertificateError)
     assert Gains  # the public values the records rebuild
+
+
+def test_outside_rules_counts_switches_the_certificate_does_not_allow():
+    from mapof_hybrid.model.geometry import Zone
+    from mapof_hybrid.model.params import Mode
+    from mapof_hybrid.sim.trajectory import SwitchEvent
+    from mapof_hybrid.studies.design import outside_rules
+
+    def ev(t, a, b):
+        return SwitchEvent(t, Mode(a), Mode(b), Zone(b), 0)
+
+    d = Design(paper.GAINS, paper.DWELL, Rules.COROLLARY)  # T_D1 1.6, T_D2 6.25
+    ok = [ev(0.3, 1, 2), ev(0.8, 2, 4), ev(1.2, 4, 2), ev(7.5, 2, 1)]
+    assert outside_rules(ok, d) == 0  # 2 -> 4 at once; 4 -> 2*; 2* held 6.3 s >= T_D2
+    early = [ev(0.3, 1, 2), ev(0.8, 2, 4), ev(1.2, 4, 2), ev(2.0, 2, 4)]
+    assert outside_rules(early, d) == 1  # 2* -> 4 after 0.8 s < T_D2 (Eq. 11 allows it)
+    fast = [ev(0.3, 1, 3), ev(1.0, 3, 1), ev(1.5, 1, 2)]
+    assert outside_rules(fast, d) == 2  # 3 -> 1 and 1 -> 2 before T_D1
+    assert outside_rules(fast, Design(paper.GAINS, paper.DWELL, Rules.PROMPT)) == 1
