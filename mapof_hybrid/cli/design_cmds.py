@@ -50,6 +50,9 @@ def _add_design(sub: Any) -> None:
                    help="box budget of the region certifier per design")
     p.add_argument("--certifier", default=None, metavar="MODULE:FUNCTION",
                    help="region certifier (default mapof_hybrid.safety.region:certify_region)")
+    p.add_argument("--screen-only", action="store_true",
+                   help="screening and LMI stability only, no region certificate (so no "
+                   "front and no bundles); DIR/search_summary.json has the results")
     p.add_argument("--certify-leaf", default=None, metavar="MODULE:FUNCTION",
                    help="leaf method for --verify (default "
                    "mapof_hybrid.safety.region:certify_leaf)")
@@ -157,7 +160,8 @@ def _cmd_design(args: argparse.Namespace) -> int:
     say = step_printer(args)
     region_options = {} if args.max_boxes is None else {"max_boxes": args.max_boxes}
     res = design_search(sclass, budget=budget,
-                        certify_region=args.certifier or DEFAULT_CERTIFY_REGION,
+                        certify_region=None if args.screen_only
+                        else args.certifier or DEFAULT_CERTIFY_REGION,
                         region_options=region_options, executor=ex,
                         certified_store=_FileStore(out / "certified"), progress=say)
     summary = res.as_dict()

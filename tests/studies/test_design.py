@@ -298,3 +298,15 @@ def test_outside_rules_counts_switches_the_certificate_does_not_allow():
     fast = [ev(0.3, 1, 3), ev(1.0, 3, 1), ev(1.5, 1, 2)]
     assert outside_rules(fast, d) == 2  # 3 -> 1 and 1 -> 2 before T_D1
     assert outside_rules(fast, Design(paper.GAINS, paper.DWELL, Rules.PROMPT)) == 1
+
+
+def test_cli_screen_only_and_missing_certifier(tmp_path, capsys):
+    out = tmp_path / "s"
+    assert main(["design", "--quick", "--screen-only", "--out", str(out), "--quiet",
+                 "--sample", "4", "--falsify-budget", "0"]) == 0
+    summary = json.loads((out / "search_summary.json").read_text())
+    assert summary["front"] == [] and summary["screened"]
+    assert "no design on the front" in capsys.readouterr().out
+    rc = main(["design", "--quick", "--out", str(out), "--quiet", "--certifier",
+               "mapof_hybrid.safety.no_such_module:certify_region"])
+    assert rc == 2 and "not available" in capsys.readouterr().err
