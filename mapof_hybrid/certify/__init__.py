@@ -20,8 +20,10 @@ from .lmi import (
     max_unstable_dwell,
     min_dwell_time,
     min_recovery_dwell,
+    recovery_certificate,
 )
 from .switching_graph import (
+    MAPOF_AUTOMATON_RULES,
     ClockAutomaton,
     Edge,
     Location,
@@ -45,6 +47,8 @@ from .verify import (
 )
 
 __all__ = [
+    "MAPOF_AUTOMATON_RULES",
+    "recovery_certificate",
     "certify",
     "ClockAutomaton",
     "closed_walks",
