@@ -463,6 +463,21 @@ def _neighbours(d: Design, budget: DesignBudget, round_: int) -> list[Design]:
 
 
 # --------------------------------------------------------------------------- certify
+def _json_map(rm: Any) -> dict[str, Any]:
+    """The region map's ``as_dict()`` as plain JSON (a Scenario counterexample becomes its
+    scenario-file record, numpy numbers Python numbers)."""
+    from ..runtime.store import to_json_value
+    from ..safety.evaluate import scenario_record
+
+    d = dict(rm.as_dict())
+    if isinstance(d.get("counterexample"), Scenario):
+        d["counterexample"] = scenario_record(d["counterexample"])
+    out = to_json_value(d, "the region map")
+    if not isinstance(out, dict):
+        raise MapofError(f"the region certifier's as_dict() is not a mapping: {type(out)}")
+    return out
+
+
 def _stability(design: Design, segments: int, stab: dict[str, Any]) -> None:
     from ..certify.lmi import recovery_certificate
     from ..errors import CertificateError
@@ -506,7 +521,7 @@ def certify_candidate(design: Design, sclass: ScenarioClass, *,
                             radius=sclass.radius, horizon=sclass.horizon,
                             **({"progress": progress} if progress is not None else {}),
                             **opts)
-        safety = dict(rm.as_dict())
+        safety = _json_map(rm)
         safety.setdefault("method", getattr(rm, "method", opts.get("method", "set")))
     return {"stability": stab, "safety": safety}
 

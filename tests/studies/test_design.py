@@ -310,3 +310,19 @@ def test_cli_screen_only_and_missing_certifier(tmp_path, capsys):
     rc = main(["design", "--quick", "--out", str(out), "--quiet", "--certifier",
                "mapof_hybrid.safety.no_such_module:certify_region"])
     assert rc == 2 and "not available" in capsys.readouterr().err
+
+
+def test_region_map_is_stored_as_plain_json():
+    from mapof_hybrid.studies.design import _json_map
+
+    class Map:
+        def as_dict(self):
+            return {"verdict": "violated", "clearance_lower_bound": np.float64(0.01),
+                    "counterexample": paper.SCENARIO_2.with_start((-5.0, 0.5)),
+                    "leaves": [{"lo": np.zeros(4), "hi": np.ones(4), "label": "unsafe"}],
+                    "area_fractions": {"unsafe": 1.0}}
+
+    d = _json_map(Map())
+    assert json.loads(json.dumps(d)) == d
+    assert d["counterexample"]["start"] == [-5.0, 0.5]
+    assert d["leaves"][0]["hi"] == [1.0, 1.0, 1.0, 1.0]
