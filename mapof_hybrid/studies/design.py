@@ -408,6 +408,7 @@ class DesignBudget:
     k_eta: tuple[float, ...] = (2.4, 3.0, 3.77)
     k_d: tuple[float, ...] = (4.37, 5.5)
     T_D2: tuple[float, ...] = (4.5, 6.25)
+    T_D1: tuple[float, ...] = (paper.DWELL.T_D1,)
     rules: tuple[Rules, ...] = (Rules.COROLLARY, Rules.PROMPT)
     T_t: float = paper.T_T
     #: Values ``T_t`` may be raised to when a sampled mode-4 stay exceeds it.
@@ -419,13 +420,13 @@ class DesignBudget:
                    k_eta=(2.4, 3.77), k_d=(4.37,), T_D2=(6.25,))
 
 
-def coarse_grid(budget: DesignBudget, base: Gains = paper.GAINS,
-                T_D1: float = paper.DWELL.T_D1) -> list[Design]:
-    """The grid of ``k_eta x k_d x T_D2 x rules`` (``k_zeta``, ``k_g``, ``T_D1`` of ``base``)."""
-    return [Design(replace(base, k_eta=ke, k_d=kd), DwellTimes(T_D1, max(T2, T_D1)), r,
+def coarse_grid(budget: DesignBudget, base: Gains = paper.GAINS) -> list[Design]:
+    """The grid ``rules x k_eta x k_d x T_D1 x T_D2`` (``k_zeta``, ``k_g`` of ``base``;
+    ``T_D2 < T_D1`` is raised to ``T_D1``)."""
+    return [Design(replace(base, k_eta=ke, k_d=kd), DwellTimes(T1, max(T2, T1)), r,
                    budget.T_t)
             for r in budget.rules for ke in budget.k_eta for kd in budget.k_d
-            for T2 in budget.T_D2]
+            for T1 in budget.T_D1 for T2 in budget.T_D2]
 
 
 def reference_designs(sclass: ScenarioClass | None = None) -> list[Design]:
@@ -667,22 +668,24 @@ def design_search(
     ok = [s for s in survivors if (certified[s["key"]]["stability"]["verified"]
                                    if s["key"] in certified
                                    else stable[s["key"]]["verified"])]
-    say(f"{len(ok)} with a verified stability certificate; region certificate for the "
-        f"{min(len(ok), budget.max_certify)} fastest")
+    n = min(len(ok), budget.max_certify)
+    say(f"{len(ok)} with a verified stability certificate; " + (
+        f"region certificate for the {n} fastest" if cert_fn is not None
+        else f"no region certifier: the {n} fastest kept without a reach-avoid verdict"))
     for s in ok[:budget.max_certify]:
         if s["key"] in certified:
             continue
         d = Design.from_dict(s["design"])
-        say(f"certifying {d.key}")
         rec = {"stability": stable[s["key"]], "safety": None}
         if cert_fn is not None:
+            say(f"certifying {d.key}")
             rec = certify_candidate(d, sclass, certify_region=cert_fn, segments=segments,
                                     region_options=region_options, stability=rec["stability"])
         rec.update(key=s["key"], design=s["design"], sample=s["sample"])
         store[s["key"]] = rec
         certified[s["key"]] = rec
-        v = rec["safety"]["verdict"] if rec["safety"] else "not certified"
-        say(f"  reach-avoid {v}")
+        if rec["safety"] is not None:
+            say(f"  reach-avoid {rec['safety']['verdict']}")
     keys = [k for k, rec in certified.items() if _proved(rec)]
     pts = [(certified[k]["sample"]["median"], certified[k]["safety"]["clearance_lower_bound"])
            for k in keys]

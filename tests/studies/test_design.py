@@ -326,3 +326,14 @@ def test_region_map_is_stored_as_plain_json():
     assert json.loads(json.dumps(d)) == d
     assert d["counterexample"]["start"] == [-5.0, 0.5]
     assert d["leaves"][0]["hi"] == [1.0, 1.0, 1.0, 1.0]
+
+
+def test_coarse_grid_is_the_product():
+    from mapof_hybrid.studies.design import coarse_grid
+
+    b = DesignBudget(k_eta=(2.0, 3.0), k_d=(4.0,), T_D1=(1.0, 2.0), T_D2=(1.5, 6.0),
+                     rules=(Rules.PROMPT, Rules.THEOREM))
+    g = coarse_grid(b)
+    assert len(g) == 2 * 2 * 1 * 2 * 2 == len({d.key for d in g})
+    assert all(d.dwell.T_D2 >= d.dwell.T_D1 for d in g)
+    assert {(d.gains.k_zeta, d.gains.k_g) for d in g} == {(paper.GAINS.k_zeta, paper.GAINS.k_g)}
