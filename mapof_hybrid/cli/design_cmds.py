@@ -115,7 +115,9 @@ def _cmd_verify(args: argparse.Namespace) -> int:
         extra = json.loads(files.get("design.json", "{}") or "{}")
         for name in (extra.get("stability", {}) or {}).get("certificates", []) \
                 if isinstance(extra, dict) else []:
-            p = d / str(name)
+            if not isinstance(name, str) or Path(name).name != name:
+                continue  # verify_bundle rejects it by name
+            p = d / name
             if p.exists() and name not in files:
                 files[str(name)] = p.read_text()
         try:

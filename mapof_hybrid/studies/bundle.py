@@ -204,6 +204,9 @@ def _check_stability(dj: Mapping[str, Any], files: Mapping[str, str],
         raise _fail("stability", "verified is true but no certificate file is listed")
     n = 0
     for name in names:
+        if not isinstance(name, str) or "/" in name or "\\" in name or name.startswith("."):
+            raise _fail("format", f"certificate file names must be plain names in the bundle, "
+                        f"got {name!r:.60}")
         try:
             c = DwellCertificate.from_dict(_load(files, name))
             rep = c.verify(against=design.gains)
@@ -360,6 +363,10 @@ def verify_bundle(files: Mapping[str, str], *,
         got = sorted(dj) if isinstance(dj, Mapping) else type(dj).__name__
         raise _fail("format", f"design.json must have exactly the keys {list(DESIGN_KEYS)}, "
                     f"got {got}")
+    for k in ("gains", "dwell", "scenario_class", "safety", "time_to_target", "stability",
+              "geometry"):
+        if not isinstance(dj[k], Mapping):
+            raise _fail("format", f"design.json: {k} must be an object, got {dj[k]!r:.40}")
     try:
         design = Design.from_dict(dj)
         sclass = ScenarioClass.from_dict(dj["scenario_class"])

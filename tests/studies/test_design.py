@@ -337,3 +337,19 @@ def test_coarse_grid_is_the_product():
     assert len(g) == 2 * 2 * 1 * 2 * 2 == len({d.key for d in g})
     assert all(d.dwell.T_D2 >= d.dwell.T_D1 for d in g)
     assert {(d.gains.k_zeta, d.gains.k_g) for d in g} == {(paper.GAINS.k_zeta, paper.GAINS.k_g)}
+
+
+@pytest.mark.parametrize("key", ["gains", "dwell", "rules", "geometry", "scenario_class",
+                                 "safety", "time_to_target", "stability"])
+@pytest.mark.parametrize("bad", [None, "x", [], 5, {}])
+def test_malformed_design_json_is_a_named_error(bundle, key, bad):
+    files = _edit(bundle, "design.json", lambda d: d.update({key: bad}))
+    with pytest.raises(BundleError):
+        verify_bundle(files, certify_leaf=fake_certify_leaf)
+
+
+@pytest.mark.parametrize("name", ["../design.json", "/etc/passwd", 3, ".hidden"])
+def test_certificate_names_stay_in_the_bundle(bundle, name):
+    files = _edit(bundle, "design.json", lambda d: d["stability"].update(certificates=[name]))
+    with pytest.raises(BundleError, match="plain names"):
+        verify_bundle(files, certify_leaf=fake_certify_leaf)
