@@ -40,13 +40,13 @@ from typing import Any
 import numpy as np
 
 from ..errors import CertificateError, MapofError
-from .design import (
+from .design_screen import sample_runs
+from .design_space import (
     CERTIFIED_RULES,
     DEFAULT_CERTIFY_LEAF,
     Design,
     ScenarioClass,
     resolve_certifier,
-    sample_runs,
 )
 
 __all__ = ["BUNDLE_FILES", "BundleError", "BundleReport", "bundle_files", "verify_bundle"]

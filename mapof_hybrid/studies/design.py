@@ -33,7 +33,6 @@ Archila, Vande Wouwer, Schiffer, Eq. (11), (12), (26)-(28), (37), Section V-B.
 
 from __future__ import annotations
 
-import importlib
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
@@ -41,10 +40,20 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import MapofError, ParameterError
+from ..errors import MapofError
 from ..model import paper
-from ..model.params import DwellTimes, Gains, Geometry, Scenario
+from ..model.params import DwellTimes, Gains, Scenario
 from ..model.supervisor import Rules
+from .design_screen import outside_rules, sample_runs, screen_task
+from .design_space import (
+    CERTIFIED_RULES,
+    DEFAULT_CERTIFY_LEAF,
+    DEFAULT_CERTIFY_REGION,
+    CertifierUnavailableError,
+    Design,
+    ScenarioClass,
+    resolve_certifier,
+)
 
 __all__ = [
     "CERTIFIED_RULES",
@@ -62,338 +71,11 @@ __all__ = [
     "pareto_front",
     "reference_designs",
     "resolve_certifier",
+    "sample_runs",
     "screen_task",
 ]
 
 #: The clock automaton each supervisor rule set is certified under
-#: (:func:`mapof_hybrid.certify.switching_graph.mapof_automaton`; docs/design.md).
-CERTIFIED_RULES = {Rules.COROLLARY: "corollary1", Rules.THEOREM: "theorem1",
-                   Rules.PROMPT: "prompt"}
-
-#: Default region certifier and leaf method (region_api: safety.region).
-DEFAULT_CERTIFY_REGION = "mapof_hybrid.safety.region:certify_region"
-DEFAULT_CERTIFY_LEAF = "mapof_hybrid.safety.region:certify_leaf"
-
-
-class CertifierUnavailableError(MapofError):
-    """The region certifier named by the design search cannot be imported."""
-
-
-def resolve_certifier(spec: str | Callable[..., Any]) -> Callable[..., Any]:
-    """A callable from ``spec``: itself, or ``"module:function"`` imported now.
-
-    Raises
-    ------
-    CertifierUnavailableError
-        The module or the function does not exist.
-    """
-    if callable(spec):
-        return spec
-    if not isinstance(spec, str) or ":" not in spec:
-        raise ParameterError(f"a certifier is a callable or 'module:function', got {spec!r}")
-    mod, _, fn = spec.partition(":")
-    try:
-        m = importlib.import_module(mod)
-    except ImportError as exc:
-        raise CertifierUnavailableError(
-            f"the region certifier {spec!r} is not available ({exc}); it comes with "
-            "mapof_hybrid.safety.region (region certification), or pass another with "
-            "the same signature") from None
-    f = getattr(m, fn, None)
-    if not callable(f):
-        raise CertifierUnavailableError(f"{mod} has no function {fn!r} (region certifier)")
-    return f
-
-
-# --------------------------------------------------------------------------- values
-def _num(name: str, v: Any) -> float:
-    try:
-        f = float(v)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name} must be a number, got {v!r}") from None
-    if isinstance(v, bool) or not math.isfinite(f):
-        raise ParameterError(f"{name} must be a finite number, got {v!r}")
-    return f
-
-
-@dataclass(frozen=True)
-class Design:
-    """One point of the design space.
-
-    Parameters
-    ----------
-    gains : Gains
-        ``k_eta``, ``k_zeta``, ``k_d``, ``k_g`` (Eq. 8, 12).
-    dwell : DwellTimes
-        ``T_D1``, ``T_D2`` (s, Eq. 11).
-    rules : Rules
-        The supervisor's rule set (:mod:`mapof_hybrid.model.supervisor`).
-    T_t : float
-        Maximum time in mode 4 assumed by the stability certificate (s, Eq. 26).
-    label : str
-        A name for tables ("paper", "prompt", ...); not part of the design.
-    """
-
-    gains: Gains
-    dwell: DwellTimes
-    rules: Rules = Rules.COROLLARY
-    T_t: float = paper.T_T
-    label: str = field(default="", compare=False)
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.gains, Gains) or not isinstance(self.dwell, DwellTimes):
-            raise ParameterError("a Design needs Gains and DwellTimes")
-        try:
-            object.__setattr__(self, "rules", Rules(self.rules))
-        except ValueError:
-            raise ParameterError(f"rules must be one of {[r.value for r in Rules]}, got "
-                                 f"{self.rules!r}") from None
-        T_t = _num("T_t", self.T_t)
-        if T_t <= 0:
-            raise ParameterError(f"T_t must be a time > 0 s, got {self.T_t!r}")
-        object.__setattr__(self, "T_t", T_t)
-
-    @property
-    def key(self) -> str:
-        """A stable identifier of the design (its numbers, repr-exact)."""
-        g, d = self.gains, self.dwell
-        return (f"{self.rules.value}|{g.k_eta!r}|{g.k_zeta!r}|{g.k_d!r}|{g.k_g!r}|"
-                f"{d.T_D1!r}|{d.T_D2!r}|{self.T_t!r}")
-
-    @property
-    def certified_rules(self) -> str:
-        """The claim's rules name of its stability certificate."""
-        return CERTIFIED_RULES[self.rules]
-
-    def as_dict(self) -> dict[str, Any]:
-        g, d = self.gains, self.dwell
-        return {"gains": {"k_eta": g.k_eta, "k_zeta": g.k_zeta, "k_d": g.k_d, "k_g": g.k_g},
-                "dwell": {"T_D1": d.T_D1, "T_D2": d.T_D2}, "rules": self.rules.value,
-                "T_t": self.T_t, "label": self.label}
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> Design:
-        """Inverse of :meth:`as_dict` (ParameterError on a malformed record)."""
-        try:
-            g, w = d["gains"], d["dwell"]
-            return cls(Gains(*(_num(k, g[k]) for k in ("k_eta", "k_zeta", "k_d", "k_g"))),
-                       DwellTimes(_num("T_D1", w["T_D1"]), _num("T_D2", w["T_D2"])),
-                       d["rules"], d.get("T_t", paper.T_T), str(d.get("label", "")))
-        except (KeyError, TypeError) as exc:
-            raise ParameterError(f"a design record needs gains{{k_eta, k_zeta, k_d, k_g}}, "
-                                 f"dwell{{T_D1, T_D2}} and rules: {exc!r}") from None
-
-
-@dataclass(frozen=True)
-class ScenarioClass:
-    """Target and obstacles fixed, starts in the box ``[lo, hi]`` of ``(x, y, vx, vy)``.
-
-    Parameters
-    ----------
-    scenario : Scenario
-        Target and obstacles (its start is ignored).
-    lo, hi : 4-tuples
-        The start box, m and m/s (``lo == hi`` on a side is allowed: at rest).
-    geometry : Geometry
-    radius : float
-        Minimum distance to keep, m (mu = 0.05 m, Section V).
-    horizon : float
-        Simulated and certified time, s.
-    name : str
-    """
-
-    scenario: Scenario
-    lo: tuple[float, float, float, float]
-    hi: tuple[float, float, float, float]
-    geometry: Geometry = paper.GEOMETRY
-    radius: float = paper.MU_MIN
-    horizon: float = 60.0
-    name: str = "region"
-
-    def __post_init__(self) -> None:
-        lo = tuple(_num("lo", v) for v in self.lo)
-        hi = tuple(_num("hi", v) for v in self.hi)
-        if len(lo) != 4 or len(hi) != 4 or any(a > b for a, b in zip(lo, hi, strict=True)):
-            raise ParameterError(f"the start box needs lo <= hi, 4 coordinates each, got "
-                                 f"{self.lo} .. {self.hi}")
-        object.__setattr__(self, "lo", lo)
-        object.__setattr__(self, "hi", hi)
-        if not 0 < _num("radius", self.radius) < self.geometry.r_m:
-            raise ParameterError(f"radius must lie in (0, r_m), got {self.radius!r}")
-        if not _num("horizon", self.horizon) > 0:
-            raise ParameterError(f"horizon must be > 0 s, got {self.horizon!r}")
-
-    @classmethod
-    def preset(cls, name: str = "scenario2") -> ScenarioClass:
-        """The start region of a falsifier preset (:func:`~mapof_hybrid.safety.space.preset_space`)
-        with its target and obstacles fixed (ParameterError if they are not fixed)."""
-        from ..safety.space import preset_space
-
-        sp = preset_space(name)
-        boxes = [sp.target, *sp.obstacles]
-        n_obs = sp.n_obstacles or (len(sp.obstacles), len(sp.obstacles))
-        if any(any(b.free) for b in boxes) or n_obs[0] != n_obs[1]:
-            raise ParameterError(f"preset {name!r} varies target or obstacles; a design "
-                                 "scenario class fixes them")
-        sc = Scenario(start=sp.start.centre, target=sp.target.centre,
-                      obstacles=tuple(b.centre for b in sp.obstacles), name=name)
-        s, v = sp.start, sp.start_velocity
-        return cls(sc, (s.x[0], s.y[0], v.x[0], v.y[0]), (s.x[1], s.y[1], v.x[1], v.y[1]),
-                   name=name)
-
-    def sample(self, n: int) -> tuple[tuple[float, float, float, float], ...]:
-        """A fixed grid of about ``n`` starts of the box (``ceil(sqrt n)`` per free side
-        of the position; velocities at the box centre): the same for every design."""
-        if not isinstance(n, int) or isinstance(n, bool) or n < 1:
-            raise ParameterError(f"the sample size must be an integer >= 1, got {n!r}")
-        k = max(1, math.ceil(math.sqrt(n)))
-        axes = [np.linspace(a, b, k) if b > a else np.array([a])
-                for a, b in zip(self.lo[:2], self.hi[:2], strict=True)]
-        v = tuple(0.5 * (a + b) for a, b in zip(self.lo[2:], self.hi[2:], strict=True))
-        return tuple((float(x), float(y), v[0], v[1]) for x in axes[0] for y in axes[1])
-
-    def scenario_at(self, s: Sequence[float], name: str = "start") -> Scenario:
-        return Scenario(start=(s[0], s[1]), target=self.scenario.target,
-                        obstacles=self.scenario.obstacles, start_velocity=(s[2], s[3]),
-                        name=name)
-
-    def as_dict(self) -> dict[str, Any]:
-        g = self.geometry
-        return {"name": self.name, "target": list(self.scenario.target),
-                "obstacles": [list(z) for z in self.scenario.obstacles],
-                "start_lo": list(self.lo), "start_hi": list(self.hi),
-                "geometry": {"r_m": g.r_m, "r_d": g.r_d, "goal_offset": g.goal_offset},
-                "radius": self.radius, "horizon": self.horizon}
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> ScenarioClass:
-        try:
-            sc = Scenario(start=tuple(d["start_lo"][:2]), target=tuple(d["target"]),
-                          obstacles=tuple(tuple(z) for z in d["obstacles"]), name=d["name"])
-            return cls(sc, tuple(d["start_lo"]), tuple(d["start_hi"]),
-                       Geometry(**d["geometry"]), d["radius"], d["horizon"], d["name"])
-        except (KeyError, TypeError) as exc:
-            raise ParameterError(f"malformed scenario class record: {exc!r}") from None
-
-
-# --------------------------------------------------------------------------- screening
-def _mode4_stays(r: Any) -> list[float]:
-    ev = list(r.events)
-    out = []
-    for a, b in zip(ev, [*ev[1:], None], strict=True):
-        if int(a.to_mode) == 4:
-            out.append((b.t if b is not None else r.t_end) - a.t)
-    return out
-
-
-def outside_rules(events: Sequence[Any], design: Design) -> int:
-    """Switches of one run that its stability certificate's automaton does not allow.
-
-    Each stay after the first (the initial mode may be left at once, see
-    :mod:`mapof_hybrid.model.supervisor`) is located (``p`` or ``p*``, entered from 4 or
-    not) and its length compared with the guard of its edge in
-    ``mapof_automaton(rules=design.certified_rules)``: a shorter stay (e.g. ``p* -> 4``
-    before ``T_D2``, which the supervisor's Eq. (11) allows and the certified rules do
-    not) is a switch the certificate says nothing about.
-    """
-    from ..certify.switching_graph import mapof_automaton
-
-    aut = mapof_automaton(T_D1=design.dwell.T_D1, T_D2=design.dwell.T_D2, T_t=design.T_t,
-                          rules=design.certified_rules)
-    guard = {(e.src, e.dst): float(e.after) for e in aut.edges}
-    bad = 0
-    for k in range(1, len(events)):
-        a, b = events[k - 1], events[k]
-        m = int(a.to_mode)
-        src = f"{m}*" if int(a.from_mode) == 4 and m != 4 else str(m)
-        n = int(b.to_mode)
-        dst = f"{n}*" if m == 4 else str(n)
-        need = guard.get((src, dst))
-        if need is None or (b.t - a.t) < need - 1e-9 * max(1.0, b.t):
-            bad += 1
-    return bad
-
-
-def _or_inf(t: float | None) -> float:
-    return math.inf if t is None else t
-
-
-def sample_runs(design: Design, sclass: ScenarioClass, n: int) -> dict[str, Any]:
-    """Exact runs of ``design`` from the fixed sample of ``sclass`` (simulate_batch)."""
-    from ..sim.batch import simulate_batch
-
-    starts = sclass.sample(n)
-    scs = [sclass.scenario_at(s, f"{sclass.name} start {i}") for i, s in enumerate(starts)]
-    rs = simulate_batch(scs, design.gains, sclass.geometry, design.dwell, rules=design.rules,
-                        horizon=sclass.horizon)
-    ttt = [r.time_to_target for r in rs]
-    clear = [min(r.clearance) if r.clearance else math.inf for r in rs]
-    m4 = [max(_mode4_stays(r), default=0.0) for r in rs]
-    outside = [outside_rules(r.events, design) for r in rs]
-    reached = [t for t in ttt if t is not None]
-    worst = max(range(len(rs)), key=lambda i: _or_inf(ttt[i]))
-    return {
-        "n": len(rs), "reached": len(reached),
-        "median": float(np.median(reached)) if reached else None,
-        "worst": None if len(reached) < len(rs) else float(max(reached)),
-        "worst_index": worst, "worst_start": list(starts[worst]),
-        "min_clearance": float(min(clear)), "max_mode4_stay": float(max(m4)),
-        "runs_outside_certified_rules": sum(o > 0 for o in outside),
-        "times": [None if t is None else float(t) for t in ttt],
-    }
-
-
-def screen_task(task: dict[str, Any]) -> dict[str, Any]:
-    """Picklable task of the screening stage: sample runs, then the falsifier.
-
-    ``task``: ``design`` (:meth:`Design.as_dict`), ``scenario_class``
-    (:meth:`ScenarioClass.as_dict`), ``n_sample``, ``falsify_budget``, ``seed``.
-    Returns the sampled objective and ``passed`` (every sampled run reaches the target
-    with clearance > radius and mode-4 stays <= T_t, and the falsifier found no
-    violation) with ``reason`` when not.
-    """
-    from ..safety.evaluate import SimSettings
-    from ..safety.falsify import falsify
-    from ..safety.space import Box, SearchSpace
-
-    d = Design.from_dict(task["design"])
-    sc = ScenarioClass.from_dict(task["scenario_class"])
-    runs = sample_runs(d, sc, int(task["n_sample"]))
-    out: dict[str, Any] = {"key": task["key"], "design": task["design"], "sample": runs,
-                           "falsifier": None}
-    reason = ""
-    if runs["reached"] < runs["n"]:
-        reason = f"{runs['n'] - runs['reached']} of {runs['n']} sampled runs miss the target"
-    elif runs["min_clearance"] <= sc.radius:
-        reason = f"a sampled run comes within {runs['min_clearance']:.4g} m of an obstacle"
-    elif runs["max_mode4_stay"] > d.T_t:
-        # T_t is the stability certificate's assumption (Eq. 26): take the smallest
-        # value of the ladder the sample does not refute (a sample cannot prove it)
-        up = [t for t in task.get("T_t_ladder", ()) if t >= runs["max_mode4_stay"]]
-        if up:
-            d = replace(d, T_t=float(min(up)))
-            out["design"] = d.as_dict()
-        else:
-            reason = (f"a sampled mode-4 stay lasts {runs['max_mode4_stay']:.4g} s > T_t = "
-                      f"{d.T_t:g} s")
-    budget = int(task["falsify_budget"])
-    if not reason and budget > 0:
-        space = SearchSpace(start=Box((sc.lo[0], sc.hi[0]), (sc.lo[1], sc.hi[1])),
-                            target=Box.point(sc.scenario.target),
-                            obstacles=tuple(Box.point(z) for z in sc.scenario.obstacles),
-                            start_velocity=Box((sc.lo[2], sc.hi[2]), (sc.lo[3], sc.hi[3])),
-                            name=sc.name)
-        st = SimSettings(gains=d.gains, geometry=sc.geometry, dwell=d.dwell, rules=d.rules,
-                         horizon=sc.horizon)
-        f = falsify(space, optimizer="random", budget=budget, seed=int(task["seed"]),
-                    radius=sc.radius, settings=st, keep=1)
-        out["falsifier"] = {"budget": budget, "best_clearance": f.best_clearance,
-                            "violated": f.violated}
-        if f.violated:
-            reason = f"the falsifier found clearance {f.best_clearance:.4g} m"
-    out["passed"] = not reason
-    out["reason"] = reason
-    return out
 
 
 # --------------------------------------------------------------------------- grid
