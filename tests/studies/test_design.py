@@ -353,3 +353,30 @@ def test_certificate_names_stay_in_the_bundle(bundle, name):
     files = _edit(bundle, "design.json", lambda d: d["stability"].update(certificates=[name]))
     with pytest.raises(BundleError, match="plain names"):
         verify_bundle(files, certify_leaf=fake_certify_leaf)
+
+
+def test_screening_rejects_the_colliding_paper_design_and_raises_T_t():
+    """On the 64-start grid the paper's design comes within mu of an obstacle (checked
+    on the reference simulator); the k_eta limit's longest mode-4 stay exceeds 0.5 s, so
+    its T_t is raised to the next ladder value."""
+    from mapof_hybrid.studies.design import reference_designs, screen_task
+
+    refs = {d.label: d for d in reference_designs()}
+    task = {"scenario_class": SC.as_dict(), "n_sample": 64, "falsify_budget": 0,
+            "T_t_ladder": [0.75, 1.0], "seed": 0}
+    out = screen_task({**task, "key": "p", "design": refs["paper"].as_dict()})
+    assert not out["passed"] and "within" in out["reason"]
+    starts = SC.sample(64)
+    worst = min(range(64), key=lambda i: _exact_clearance(starts[i], refs["paper"]))
+    assert _exact_clearance(starts[worst], refs["paper"]) < SC.radius
+    lim = screen_task({**task, "key": "l", "design": refs["k_eta limit"].as_dict()})
+    assert lim["passed"] and lim["sample"]["max_mode4_stay"] > 0.5
+    assert lim["design"]["T_t"] == 0.75
+
+
+def _exact_clearance(s, d):
+    from mapof_hybrid.sim.clearance import trajectory_clearance
+
+    tr = simulate(SC.scenario_at(s), d.gains, SC.geometry, d.dwell, rules=d.rules,
+                  horizon=SC.horizon)
+    return trajectory_clearance(tr).distance
