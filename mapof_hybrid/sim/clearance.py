@@ -333,7 +333,9 @@ def trajectory_clearance(tr: SegmentedRun) -> Clearance:
     >>> c.obstacle, c.robustness() > 0
     (0, True)
     """
-    if not isinstance(tr, HybridTrajectory):
+    if not (isinstance(getattr(tr, "scenario", None), Scenario)
+            and isinstance(getattr(tr, "segments", None), Sequence)):
+        # a structural check (SegmentedRun): this module must not import the trajectory
         raise ParameterError(f"tr must be a HybridTrajectory (from simulate), got "
                              f"{type(tr).__name__}: {tr!r:.80}")
     per, times = [], []
