@@ -149,7 +149,7 @@ def compare_dwell_times(
         ``T_D1`` assumed by the ``T_D2`` certificate; default the printed 1.60 s.
     segments : int, default 16
         Pieces of the piecewise-linear ``P(tau)``.
-    rules : {"corollary1", "theorem1", "eq11"}
+    rules : {"corollary1", "theorem1", "eq11", "prompt", "prompt_eq11"}
     rho, mu : float, optional
         Margin ``rho`` and minimum distance ``mu`` of Eq. (26)-(28); default the
         paper's 0.1 and 0.05 m.
@@ -173,14 +173,16 @@ def compare_dwell_times(
     from ..bounds.dwell import dwell_report
     from ..certify.certifier import ROUTES, check_segments
     from ..certify.lmi import min_dwell_time, min_recovery_dwell
+    from ..certify.switching_graph import MAPOF_AUTOMATON_RULES
     from ..model.modes import block_matrix
 
     # every argument checked before the first (minutes-long) stage runs
     geometry = paper.GEOMETRY if geometry is None else geometry
     check_types(gains=(gains, Gains), geometry=(geometry, Geometry))
     segments = check_segments(segments)
-    if rules not in ("corollary1", "theorem1", "eq11"):
-        raise ParameterError(f"rules must be 'corollary1', 'theorem1' or 'eq11', got {rules!r}")
+    if rules not in MAPOF_AUTOMATON_RULES:
+        raise ParameterError(f"rules must be one of {', '.join(map(repr, MAPOF_AUTOMATON_RULES))}"
+                             f", got {rules!r}")
     if route not in ROUTES:
         raise ParameterError(f"route must be one of {ROUTES}, got {route!r}")
     if progress is not None and not callable(progress):
