@@ -62,11 +62,14 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from ..errors import ParameterError
+from ..model.params import DwellTimes
+from ..model.supervisor import Rules
 from ..sim.flow import Arc, ModeFlow
 from ..sim.trajectory import HybridTrajectory, Termination
 from .sequence import Event, boundary_functions, boundary_table, centre_events
 
-__all__ = ["TubeResult", "boundary_functions", "log_norm", "tube_certificate"]
+__all__ = ["TubeResult", "boundary_functions", "hold_after", "log_norm", "tube_certificate"]
 
 Array = NDArray[np.float64]
 
@@ -246,8 +249,57 @@ def _jump(gains_flow: tuple[ModeFlow, ModeFlow], xi: Array, v: Array) -> tuple[f
     return float(np.hypot(*D)), abs(fp.s - fq.s) + abs(fp.k_d - fq.k_d)
 
 
+def hold_after(rules: Rules | str, dwell: DwellTimes, before: int, after: int) -> float | None:
+    """How long the mode entered by a switch ``before -> after`` is held (Eq. 11).
+
+    A held mode ignores every zone change but an entry into a security disk (zone 4,
+    immediate under COROLLARY and PROMPT; THEOREM delays it too, so checking the
+    ``r_m`` circles during a hold is conservative there). ``None``: the mode is left as
+    soon as the zone changes, so every boundary function matters.
+
+    Parameters
+    ----------
+    rules : Rules or str
+        THEOREM, COROLLARY or PROMPT (:mod:`mapof_hybrid.model.supervisor`).
+    dwell : DwellTimes
+    before, after : int
+        Modes 1..4 before and after the switch.
+
+    Returns
+    -------
+    float or None
+        ``T_D2`` for a stable mode entered from mode 4, ``T_D1`` for one entered from a
+        stable mode; ``None`` for mode 4 (left at once under every rule set) and, under
+        PROMPT, for mode 1 (left at once into avoidance).
+
+    Examples
+    --------
+    >>> from mapof_hybrid.model.params import DwellTimes
+    >>> hold_after("corollary", DwellTimes(1.6, 6.25), 3, 1)
+    1.6
+    >>> hold_after("prompt", DwellTimes(1.6, 6.25), 3, 1) is None
+    True
+    >>> hold_after("theorem", DwellTimes(1.6, 6.25), 4, 2)
+    6.25
+    """
+    r = _rules(rules)
+    if after == 4 or (r is Rules.PROMPT and after == 1):
+        return None
+    return dwell.T_D2 if before == 4 else dwell.T_D1
+
+
+def _rules(rules: Rules | str) -> Rules:
+    try:
+        return Rules(rules)
+    except ValueError:
+        raise ParameterError(
+            f"rules must be one of {', '.join(repr(r.value) for r in Rules)}, got {rules!r}"
+        ) from None
+
+
 def tube_certificate(
     tr: HybridTrajectory, rho0: float, nu0: float, *, h_max: float = 0.004,
+    rules: Rules | str | None = None,
 ) -> TubeResult:
     """Certify every start within ``(rho0, nu0)`` of ``tr``'s start (module docstring).
 
@@ -259,11 +311,33 @@ def tube_certificate(
         Bounds on ``||xi_0 - xi_0^c||`` (m) and ``||xi_0' - xi_0'^c||`` (m/s) of the box.
     h_max : float
         Largest tube step, s.
+    rules : Rules or str, optional
+        The switching rules the starts obey. They decide which modes are held
+        (:func:`hold_after`) and are read from ``tr.rules`` (the rules the centre was
+        simulated with); if given, they must agree with it.
 
     Returns
     -------
     TubeResult
+
+    Raises
+    ------
+    ParameterError
+        If ``tr`` records no rules, or ``rules`` disagrees with ``tr.rules``, or a
+        deviation bound is negative or not finite.
     """
+    recorded = getattr(tr, "rules", None)
+    if recorded is None:
+        raise ParameterError("the centre run records no switching rules (THEOREM, COROLLARY, "
+                             "PROMPT): the tube cannot know which modes are held")
+    rules_tr = _rules(recorded)
+    if rules is not None and _rules(rules) is not rules_tr:
+        raise ParameterError(f"rules {Rules(rules).value!r} disagree with the centre run's "
+                             f"{rules_tr.value!r}: simulate the centre under the same rules")
+    rules = rules_tr
+    for name, val in (("rho0", rho0), ("nu0", nu0)):
+        if not (math.isfinite(val) and val >= 0):
+            raise ParameterError(f"{name} must be finite and >= 0, got {val!r}")
     if tr.termination not in (Termination.TARGET_REACHED, Termination.HORIZON):
         return TubeResult(False, -math.inf, 0.0, f"centre run ended by {tr.termination.value}")
     ctx = _Ctx(tr, h_max)
@@ -271,6 +345,9 @@ def tube_certificate(
     if why:
         return TubeResult(False, -math.inf, 0.0, why)
     segs = [s for s in tr.segments if s.t1 > s.t0]
+    if not segs:
+        # the centre starts within the target tolerance: only the tail argument is left
+        return _tail_only(ctx, tr, rho0 * _REL + _ABS, nu0 * _REL + _ABS)
     a, rho, nu = 0.0, rho0 * _REL + _ABS, nu0 * _REL + _ABS
     t_ref, rho_ref, nu_ref = 0.0, rho, nu
     cur = 0
@@ -294,15 +371,18 @@ def tube_certificate(
             thr = float(ctx.threshold(pos, np.array([[True] * len(ctx.funcs)]))[0, e.k])
             w0 = 1.2 * thr / max(slope, 1e-300)
             cands = [w0 * 1.5**j for j in range(10)]
-        hold_b = e.t + 2 * cands[0] <= hold_until
-        mode_a = segs[e.after].mode
-        if e.switch and int(mode_a) != 4:
-            T = tr.dwell.T_D2 if int(segs[e.before].mode) == 4 else tr.dwell.T_D1
-            new_hold = e.t + T
-        elif e.switch:
-            new_hold = -math.inf
+        if e.switch:
+            # every start switches within the window, each at its own time: until the
+            # last one has, a start may still be in the old mode (late) or already in
+            # the new one (early), and the zone and active obstacle it reads at its own
+            # switch depend on every boundary function: full margins on both halves
+            T = hold_after(rules, tr.dwell, int(segs[e.before].mode), int(segs[e.after].mode))
+            new_hold = -math.inf if T is None else e.t + T
+            hold_b = hold_a = False
         else:
+            # no start changes mode: both halves are held iff the hold outlasts them
             new_hold = hold_until
+            hold_b = hold_a = e.t + 2 * cands[0] <= hold_until
         res = None
         why = ""
         for w in cands:
@@ -310,7 +390,8 @@ def tube_certificate(
                 why = f"windows overlap near t = {e.t:.4f} s"
                 break
             res, why = _window(ctx, e, w, arc_b, arc_a, t_ref, rho_ref, nu_ref, last_switch,
-                               hold_b and e.t + w <= hold_until, e.t + w <= new_hold - w)
+                               hold_b and e.t + w <= hold_until,
+                               hold_a and e.t + w <= hold_until)
             if res is not None:
                 break
         if res is None:
@@ -345,10 +426,22 @@ def tube_certificate(
     if int(segs[cur].mode) != 1:
         return TubeResult(False, -math.inf, 0.0, "the run ends outside mode 1")
     xi, v = arc.state(tr.t_end)
+    return _tail(ctx, lb, xi[0], v[0], rho_e, nu_e)
+
+
+def _tail(ctx: _Ctx, lb: float, xi: Array, v: Array, rho_e: float, nu_e: float) -> TubeResult:
+    """Every start in mode 1 within ``(rho_e, nu_e)`` of ``(xi, v)``: the rest of its run.
+
+    The mode-1 energy ``|xi'|^2/2 + k_eta |xi - eta|^2/2`` does not grow in mode 1
+    (Eq. 13), so the start stays in the disk of radius ``R_E = sqrt(2 E / k_eta)``
+    around ``eta``; if that disk misses every detection disk the zone stays 1 and mode 1
+    is applied forever (under every rule set).
+    """
+    tr = ctx.tr
     eta = tr.scenario.eta
     k_eta = tr.gains.k_eta
-    E1 = 0.5 * (float(np.hypot(*v[0])) + nu_e) ** 2 + 0.5 * k_eta * (
-        float(np.hypot(*(xi[0] - eta))) + rho_e) ** 2
+    E1 = 0.5 * (float(np.hypot(*v)) + nu_e) ** 2 + 0.5 * k_eta * (
+        float(np.hypot(*(xi - eta))) + rho_e) ** 2
     R_E = math.sqrt(2.0 * E1 / k_eta) * _REL + _ABS
     d_eta = np.hypot(*(ctx.zetas - eta).T)
     if len(d_eta) and float(np.min(d_eta)) - R_E <= tr.geometry.r_d:
@@ -357,6 +450,15 @@ def tube_certificate(
                           "reaches a detection disk")
     tail = float(np.min(d_eta)) - R_E if len(d_eta) else math.inf
     return TubeResult(True, min(lb, tail), math.inf)
+
+
+def _tail_only(ctx: _Ctx, tr: HybridTrajectory, rho: float, nu: float) -> TubeResult:
+    """The centre starts within the target tolerance (a run of length 0)."""
+    if tr.termination is not Termination.TARGET_REACHED or not tr.segments or int(
+            tr.segments[0].mode) != 1:
+        return TubeResult(False, -math.inf, 0.0, "a run of length 0 that is not a target stop "
+                          "in mode 1")
+    return _tail(ctx, math.inf, tr.scenario.xi0, tr.scenario.v0, rho, nu)
 
 
 def _window(
