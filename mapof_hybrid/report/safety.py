@@ -132,7 +132,8 @@ def plot_certificate(cert: SafetyCertificate, scenario: Scenario, gains: Gains,
         fig, ax = plt.subplots(figsize=(6, 5))
     else:
         fig = ax.figure  # type: ignore[assignment]
-    colours = {"proved": "tab:green", "unknown": "0.7", "violated": "tab:red"}
+    colours = {"proved": "tab:green", "proved_until": "tab:olive", "unknown": "0.7",
+               "violated": "tab:red"}
     for b in cert.leaves:
         (x0, y0, _, _), (x1, y1, _, _) = b.box.lo, b.box.hi
         ax.add_patch(Rectangle((x0, y0), max(x1 - x0, 1e-9), max(y1 - y0, 1e-9),
@@ -145,7 +146,9 @@ def plot_certificate(cert: SafetyCertificate, scenario: Scenario, gains: Gains,
         ax.plot([], [], "s", color=c, label=s)
     ax.legend(fontsize=7, loc="best")
     lb = cert.clearance_lower_bound
-    ax.set_title(f"{scenario.name}: {cert.verdict}, {cert.boxes} boxes, bound "
+    until = "" if math.isinf(cert.t_claim) or cert.verdict != "proved_until" else (
+        f" (up to {cert.t_claim:g} s)")
+    ax.set_title(f"{scenario.name}: {cert.verdict}{until}, {cert.boxes} boxes, bound "
                  f"{'-' if lb is None else f'{lb:.3f} m'}", fontsize=9)
     ax.set_xlabel("start x (m)")
     ax.set_ylabel("start y (m)")

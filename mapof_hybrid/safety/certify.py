@@ -1,4 +1,5 @@
-"""Certify collision avoidance over a set of starts: "proved", "violated" or "unknown".
+"""Certify collision avoidance over a set of starts: "proved", "proved_until", "violated"
+or "unknown".
 
 The start set is a box of positions (optionally times a box of velocities); target,
 obstacles, gains, geometry and dwell times are fixed. Each sub-box is decided by
@@ -16,11 +17,18 @@ Verdicts (a "proved" is a promise, so the method is conservative):
     simulated run comes closer than ``radius`` to an obstacle; the worst one found is
     the counterexample.
 ``proved``
-    every sub-box is certified with a clearance lower bound above ``radius``, over the
-    whole run (the tail after the target included) or, for runs that stop at the
-    horizon, up to ``t_claim``.
+    every sub-box is certified with a clearance lower bound above ``radius`` over the
+    whole run of every start, the tail after the target included.
+``proved_until``
+    the same, but only up to ``t_claim`` (finite): some run was cut by the horizon, and
+    nothing is claimed after it (a collision after ``t_claim`` is not excluded).
 ``unknown``
-    otherwise.
+    otherwise (``reason`` says why when a cause is known, e.g. starts inside a security
+    disk, which Section II excludes).
+
+A box whose positions all lie inside one security disk (``||xi0 - zeta|| < r_m``) is
+refused (:class:`~mapof_hybrid.errors.ParameterError`); a sub-box inside one is left
+``unknown`` without being split.
 
 Units: m, m/s, s.
 
@@ -50,7 +58,7 @@ from .tube import tube_certificate
 
 __all__ = ["BoxResult", "SafetyCertificate", "StartBox", "certify_start_set"]
 
-Verdict = str  # "proved" | "violated" | "unknown"
+Verdict = str  # "proved" | "proved_until" | "violated" | "unknown"
 
 
 @dataclass(frozen=True)
@@ -94,7 +102,8 @@ class BoxResult:
     ----------
     box : StartBox
     status : str
-        "proved", "violated" or "unknown".
+        "proved" (the whole run), "proved_until" (up to ``t_claim`` only), "violated"
+        or "unknown".
     lower_bound : float | None
         Certified clearance lower bound on the box, m (None unless proved).
     centre_clearance : float
@@ -119,10 +128,11 @@ class SafetyCertificate:
     Attributes
     ----------
     verdict : str
-        "proved", "violated" or "unknown".
+        "proved", "proved_until" (proved up to ``t_claim`` only), "violated" or
+        "unknown".
     clearance_lower_bound : float | None
         Certified lower bound on the clearance of every start of the set, m ("proved"
-        only).
+        and "proved_until" only; for the latter up to ``t_claim``).
     counterexample : Scenario | None
         The worst concrete violating start ("violated" only).
     boxes : int
@@ -134,6 +144,8 @@ class SafetyCertificate:
     sampled_min : float
         Smallest exact clearance over every start simulated (centres, corners), m.
     leaves : tuple of BoxResult
+    reason : str
+        Why the verdict is not a proof, when a cause is known ("" otherwise).
     """
 
     verdict: Verdict
@@ -144,9 +156,16 @@ class SafetyCertificate:
     t_claim: float
     sampled_min: float
     leaves: tuple[BoxResult, ...]
+    reason: str = ""
+
+    @property
+    def proved(self) -> bool:
+        """A proof over every whole run ("proved_until" is not)."""
+        return self.verdict == "proved"
 
     def as_dict(self) -> dict[str, Any]:
-        """JSON record: ``verdict``, ``clearance_lower_bound``, ``counterexample``, ``boxes``."""
+        """JSON record: ``verdict``, ``clearance_lower_bound``, ``counterexample``, ``boxes``,
+        ``t_claim`` (null: every whole run), ``reason``."""
         ce = self.counterexample
         return {
             "verdict": self.verdict,
@@ -161,7 +180,8 @@ class SafetyCertificate:
             "t_claim": None if math.isinf(self.t_claim) else self.t_claim,
             "sampled_min": self.sampled_min,
             "leaves": {s: sum(1 for b in self.leaves if b.status == s)
-                       for s in ("proved", "violated", "unknown")},
+                       for s in ("proved", "proved_until", "violated", "unknown")},
+            "reason": self.reason,
         }
 
 
@@ -239,7 +259,14 @@ def certify_start_set(
         return trajectory_clearance(tr).distance, tr
 
     root = StartBox((pb[0], pb[2], vb[0], vb[2]), (pb[1], pb[3], vb[1], vb[3]))
+    j_in = _inside_security(root, scenario, geometry)
+    if j_in is not None:
+        raise ParameterError(
+            f"every start of start_box {pb!r} is inside the security disk of obstacle {j_in} "
+            f"at {tuple(float(c) for c in scenario.zetas[j_in])} (r_m = {geometry.r_m:g} m); "
+            "Section II assumes starts outside every security disk, ||xi0 - zeta|| >= r_m")
     queue = [root]
+    inside = 0
     leaves: list[BoxResult] = []
     worst: tuple[float, tuple[float, ...]] | None = None
     sampled = math.inf
@@ -249,6 +276,15 @@ def certify_start_set(
         count += 1
         c = box.centre
         h = box.half
+        j_in = _inside_security(box, scenario, geometry)
+        if j_in is not None:
+            inside += 1
+            leaves.append(BoxResult(box, "unknown", None, math.nan, 0.0,
+                                    f"every start inside the security disk of obstacle {j_in} "
+                                    "(outside Section II's assumption ||xi0 - zeta|| >= r_m)"))
+            if progress is not None:
+                progress(1)
+            continue
         try:
             dist, tr = run(c)
         except MapofError as exc:
@@ -262,9 +298,11 @@ def certify_start_set(
                     worst = (dist, c)
                 res = BoxResult(box, "violated", None, dist, tr.t_end, "centre violates")
             else:
-                tube = tube_certificate(tr, math.hypot(h[0], h[1]), math.hypot(h[2], h[3]))
+                tube = tube_certificate(tr, math.hypot(h[0], h[1]), math.hypot(h[2], h[3]),
+                                        rules=rules)
                 if tube.certified and tube.lower_bound > r:
-                    res = BoxResult(box, "proved", tube.lower_bound, dist, tube.t_claim)
+                    res = BoxResult(box, "proved" if math.isinf(tube.t_claim) else
+                                    "proved_until", tube.lower_bound, dist, tube.t_claim)
                 else:
                     why = tube.reason or (f"bound {tube.lower_bound:.4g} m does not clear "
                                           f"{r:g} m")
@@ -290,8 +328,39 @@ def certify_start_set(
         ce = replace(scenario, start=(s[0], s[1]), start_velocity=(s[2], s[3]),
                      name=f"{scenario.name}-counterexample")
         return SafetyCertificate("violated", None, ce, count, r, 0.0, sampled, tuple(leaves))
-    if all(b.status == "proved" for b in leaves):
+    if all(b.status in ("proved", "proved_until") for b in leaves):
         lb = min(b.lower_bound for b in leaves if b.lower_bound is not None)
         tc = min(b.t_claim for b in leaves)
-        return SafetyCertificate("proved", lb, None, count, r, tc, sampled, tuple(leaves))
-    return SafetyCertificate("unknown", None, None, count, r, 0.0, sampled, tuple(leaves))
+        verdict = "proved" if math.isinf(tc) else "proved_until"
+        why = "" if math.isinf(tc) else (f"runs cut by the horizon: nothing is claimed after "
+                                         f"t = {tc:g} s")
+        return SafetyCertificate(verdict, lb, None, count, r, tc, sampled, tuple(leaves), why)
+    why = ""
+    if inside:
+        why = (f"{inside} sub-box(es) lie inside a security disk: their starts are outside "
+               "Section II's assumption ||xi0 - zeta|| >= r_m (not certified)")
+    elif any(_meets_security(b.box, scenario, geometry) for b in leaves
+             if b.status == "unknown"):
+        why = ("undecided sub-boxes reach into a security disk: starts there are outside "
+               "Section II's assumption ||xi0 - zeta|| >= r_m")
+    return SafetyCertificate("unknown", None, None, count, r, 0.0, sampled, tuple(leaves), why)
+
+
+def _inside_security(box: StartBox, scenario: Scenario, geometry: Geometry) -> int | None:
+    """Index of an obstacle whose open security disk contains every start position."""
+    for j, z in enumerate(scenario.zetas):
+        far = max(math.hypot(x - z[0], y - z[1])
+                  for x in (box.lo[0], box.hi[0]) for y in (box.lo[1], box.hi[1]))
+        if far < geometry.r_m:  # the disk is convex: the corners decide
+            return j
+    return None
+
+
+def _meets_security(box: StartBox, scenario: Scenario, geometry: Geometry) -> bool:
+    """Some start position of the box lies inside an open security disk."""
+    for z in scenario.zetas:
+        dx = max(box.lo[0] - z[0], 0.0, z[0] - box.hi[0])
+        dy = max(box.lo[1] - z[1], 0.0, z[1] - box.hi[1])
+        if math.hypot(dx, dy) < geometry.r_m:
+            return True
+    return False
