@@ -78,9 +78,13 @@ def test_tube_bound_holds_on_the_boundary_of_its_ball():
         assert _clearance(S1, p) >= res.lower_bound
 
 
-def test_horizon_claim_is_stated():
+def test_horizon_claim_is_not_a_proof():
     cert = certify_start_set(S1, G, GEO, DW, (-5.005, -4.995, 1.995, 2.005), horizon=2.0)
-    assert cert.verdict == "proved" and cert.t_claim == pytest.approx(2.0)
+    assert cert.verdict == "proved_until" and cert.t_claim == pytest.approx(2.0)
+    assert not cert.proved and "horizon" in cert.reason
+    d = cert.as_dict()
+    assert d["verdict"] == "proved_until" and d["t_claim"] == pytest.approx(2.0)
+    assert all(b.status == "proved_until" for b in cert.leaves)
 
 
 def test_scenario2_near_collision_box_is_violated_with_a_real_counterexample():
