@@ -35,6 +35,14 @@ the curvature bound ``M`` of :meth:`EventFunctions.curvature_bound` (no sampling
 * The supervisor takes the same decisions: every crossing window is apart from the
   possible dwell expiries ``t_k + T_D1``, ``t_k + T_D2`` of the last switch by more than
   the sum of the two windows.
+* Which functions keep margins (docs/safety.md, "The window argument"). In a switch
+  window (a zone crossing or a dwell expiry) *every* function but ``g_k`` keeps its
+  margin on both halves: until the last start has switched, a late start is still in
+  its old, unheld mode, and the zone and active obstacle it reads at its own switch
+  depend on every function. A mode is held only as :func:`hold_after` says (the rules
+  are read from ``tr.rules``: no hold in mode 4, none in mode 1 under PROMPT); a held
+  mode needs only the ``r_m`` circles, from the last start's switch ``t_c + w`` to the
+  first start's expiry ``t_c + T - w``.
 
 Clearance: on every step (and window) the centre's squared distance to each obstacle
 has the chord lower bound, and the distance of any start is at least that minus
