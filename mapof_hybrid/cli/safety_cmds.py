@@ -96,6 +96,8 @@ def _cmd_certify(args: argparse.Namespace) -> int:
           f"{'-' if lb is None else f'{lb:.4f} m'}, smallest simulated clearance "
           f"{cert.sampled_min:.4f} m, claim up to "
           f"{'the end of every run' if math.isinf(cert.t_claim) else f'{cert.t_claim:g} s'}")
+    if cert.reason:
+        print(f"  note: {cert.reason}")
     if cert.counterexample is not None:
         ce = cert.counterexample
         print(f"  counterexample: start {ce.start} velocity {ce.start_velocity}")

@@ -207,3 +207,40 @@ def test_box_mostly_inside_a_security_disk_says_why_it_is_unknown():
     assert "security disk" in cert.reason and "Section II" in cert.reason
     assert any("security disk" in b.reason for b in cert.leaves)
     assert cert.as_dict()["reason"] == cert.reason
+
+
+# -- the command line: one line and exit 2 for a refused box; the horizon in the JSON ---
+
+def _s1_file(tmp_path):
+    import json
+
+    p = tmp_path / "s1.json"
+    p.write_text(json.dumps({"start": [-5, 2], "target": [18, -1], "obstacles": [[6, 0]]}))
+    return str(p)
+
+
+def test_cli_refuses_a_box_inside_a_security_disk(tmp_path, capsys):
+    from mapof_hybrid.cli import main
+
+    f = _s1_file(tmp_path)
+    assert main(["safety", "certify", "--scenario", f, "--start-box", "5", "7", "-1", "1",
+                 "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "Section II" in err[0]
+
+
+def test_cli_target_box_and_horizon_json(tmp_path, capsys):
+    import json
+
+    from mapof_hybrid.cli import main
+
+    f = _s1_file(tmp_path)
+    assert main(["safety", "certify", "--scenario", f, "--start-box", "18", "18", "-1", "-1",
+                 "--quiet"]) == 0
+    assert "verdict proved:" in capsys.readouterr().out
+    out = tmp_path / "h.json"
+    assert main(["safety", "certify", "--scenario", f, "--start-box", "-5.005", "-4.995",
+                 "1.995", "2.005", "--horizon", "2", "--json", str(out), "--quiet"]) == 0
+    data = json.loads(out.read_text())
+    assert data["verdict"] == "proved_until" and data["t_claim"] == pytest.approx(2.0)
+    assert "proved_until" in capsys.readouterr().out
