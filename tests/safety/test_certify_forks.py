@@ -41,6 +41,11 @@ WEDGE = dict(sc=S1, c=(-2.0301711285089645, 0.5646695023295217),
 # 1.07 m from an obstacle, the other 2.91 m (Scenario 2)
 BISECTOR = dict(sc=S2, c=(-1.5067214564880196, 2.9071692373686124),
                 v=(9.087804678304135, 17.927961572052567), e=(0.932, -0.361))
+# glancing entry into obstacle 0's detection disk at 14 m/s next to its wedge axis
+# (Scenario 2): the centre goes round in mode 2 (2.22 m), a quarter of the box in
+# mode 3 (0.73 m); before the repair "proved" with the bound 2.2209 m
+WEDGE_S2 = dict(sc=S2, c=(-2.0064630148508362, -0.8360805701596524),
+                v=(-1.4462667343248183, 13.960956719837842), e=(1.0, 0.0))
 # at rest, Scenario 1: the switch back to mode 1 is a dwell expiry on one side of the
 # fork and a later zone crossing on the other
 EXPIRY = dict(sc=S1, c=(-5.0, -3.0794311369550993), v=(0.0, 0.0), e=(0.0, 1.0))
@@ -107,6 +112,17 @@ def test_wedge_fork_splitting_never_proves_the_fork():
             lo, hi = leaf.box.lo, leaf.box.hi
             seqs, dmin = _sample(S1, (lo[0], hi[0], lo[1], hi[1]), WEDGE["v"], "corollary", 3)
             assert len(seqs) == 1 and leaf.lower_bound <= dmin
+
+
+def test_wedge_fork_with_a_dangerous_branch_is_never_proved():
+    box = _box(WEDGE_S2, 0.0)
+    seqs, dmin = _sample(WEDGE_S2["sc"], box, WEDGE_S2["v"], "corollary", 7)
+    assert len(seqs) >= 2 and dmin < 0.8  # the mode-3 branch passes 0.73 m away
+    cert = _certify(WEDGE_S2, box, "corollary", max_boxes=1, max_depth=0)
+    _assert_sound(cert, seqs, dmin)
+    assert cert.verdict == "unknown"
+    cert = _certify(WEDGE_S2, box, "corollary", max_boxes=7, max_depth=2)
+    _assert_sound(cert, seqs, dmin)
 
 
 @pytest.mark.parametrize("offset", [0.4, 1.0])
