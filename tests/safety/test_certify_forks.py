@@ -46,6 +46,9 @@ BISECTOR = dict(sc=S2, c=(-1.5067214564880196, 2.9071692373686124),
 # mode 3 (0.73 m); before the repair "proved" with the bound 2.2209 m
 WEDGE_S2 = dict(sc=S2, c=(-2.0064630148508362, -0.8360805701596524),
                 v=(-1.4462667343248183, 13.960956719837842), e=(1.0, 0.0))
+# the same kind at 14.6 m/s: "proved" at 2.0476 m before the repair, sampled 0.633 m
+WEDGE_S2B = dict(sc=S2, c=(-2.025693727661397, -0.6250766918202268),
+                 v=(2.764598393899771, 14.29534874427507), e=(1.0, 0.0))
 # at rest, Scenario 1: the switch back to mode 1 is a dwell expiry on one side of the
 # fork and a later zone crossing on the other
 EXPIRY = dict(sc=S1, c=(-5.0, -3.0794311369550993), v=(0.0, 0.0), e=(0.0, 1.0))
@@ -114,14 +117,15 @@ def test_wedge_fork_splitting_never_proves_the_fork():
             assert len(seqs) == 1 and leaf.lower_bound <= dmin
 
 
-def test_wedge_fork_with_a_dangerous_branch_is_never_proved():
-    box = _box(WEDGE_S2, 0.0)
-    seqs, dmin = _sample(WEDGE_S2["sc"], box, WEDGE_S2["v"], "corollary", 7)
-    assert len(seqs) >= 2 and dmin < 0.8  # the mode-3 branch passes 0.73 m away
-    cert = _certify(WEDGE_S2, box, "corollary", max_boxes=1, max_depth=0)
+@pytest.mark.parametrize("fork", [WEDGE_S2, WEDGE_S2B], ids=["14.0m/s", "14.6m/s"])
+def test_wedge_fork_with_a_dangerous_branch_is_never_proved(fork):
+    box = _box(fork, 0.0)
+    seqs, dmin = _sample(fork["sc"], box, fork["v"], "corollary", 7)
+    assert len(seqs) >= 2 and dmin < 0.8  # the mode-3 branch passes 0.63-0.73 m away
+    cert = _certify(fork, box, "corollary", max_boxes=1, max_depth=0)
     _assert_sound(cert, seqs, dmin)
     assert cert.verdict == "unknown"
-    cert = _certify(WEDGE_S2, box, "corollary", max_boxes=7, max_depth=2)
+    cert = _certify(fork, box, "corollary", max_boxes=7, max_depth=2)
     _assert_sound(cert, seqs, dmin)
 
 
