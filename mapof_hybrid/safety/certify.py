@@ -238,6 +238,14 @@ def certify_start_set(
     Returns
     -------
     SafetyCertificate
+        ``verdict`` "proved" only for claims over every whole run; "proved_until" when
+        a run was cut by the horizon (``t_claim``).
+
+    Raises
+    ------
+    ParameterError
+        For a malformed box or budget, or a start box whose positions all lie inside one
+        security disk (Section II assumes ``||xi0 - zeta|| >= r_m``).
     """
     pb = _box(start_box, "start_box")
     vb = _box(velocity_box, "velocity_box") if velocity_box is not None else (
