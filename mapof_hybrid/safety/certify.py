@@ -267,7 +267,7 @@ def certify_start_set(
         return trajectory_clearance(tr).distance, tr
 
     root = StartBox((pb[0], pb[2], vb[0], vb[2]), (pb[1], pb[3], vb[1], vb[3]))
-    j_in = _inside_security(root, scenario, geometry)
+    j_in = inside_security_disk(root, scenario, geometry)
     if j_in is not None:
         raise ParameterError(
             f"every start of start_box {pb!r} is inside the security disk of obstacle {j_in} "
@@ -284,7 +284,7 @@ def certify_start_set(
         count += 1
         c = box.centre
         h = box.half
-        j_in = _inside_security(box, scenario, geometry)
+        j_in = inside_security_disk(box, scenario, geometry)
         if j_in is not None:
             inside += 1
             leaves.append(BoxResult(box, "unknown", None, math.nan, 0.0,
@@ -354,8 +354,9 @@ def certify_start_set(
     return SafetyCertificate("unknown", None, None, count, r, 0.0, sampled, tuple(leaves), why)
 
 
-def _inside_security(box: StartBox, scenario: Scenario, geometry: Geometry) -> int | None:
-    """Index of an obstacle whose open security disk contains every start position."""
+def inside_security_disk(box: StartBox, scenario: Scenario, geometry: Geometry) -> int | None:
+    """Index of an obstacle whose open security disk contains every start position of
+    ``box`` (Section II excludes such starts), or None."""
     for j, z in enumerate(scenario.zetas):
         far = max(math.hypot(x - z[0], y - z[1])
                   for x in (box.lo[0], box.hi[0]) for y in (box.lo[1], box.hi[1]))

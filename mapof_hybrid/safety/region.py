@@ -60,6 +60,7 @@ from ..model.params import DwellTimes, Gains, Geometry, Scenario
 from ..model.supervisor import Rules, _rules
 from ..reach.result import BoxBound
 from ..runtime.executors import run_tasks
+from .certify import StartBox, inside_security_disk
 from .region_leaf import METHODS, certify_leaf, check_box, set_method_available
 from .region_store import RegionStore, fingerprint
 from .region_tasks import box_key, leaf_name, problem_dict, region_task
@@ -345,6 +346,13 @@ def certify_region(
     """
     a, b = check_box(lo, hi)
     region = (a, b)
+    j_in = inside_security_disk(StartBox(a, b), scenario, geometry)
+    if j_in is not None:
+        raise ParameterError(
+            f"every start of the region {a!r}..{b!r} is inside the security disk of obstacle "
+            f"{j_in} at {tuple(float(c) for c in scenario.zetas[j_in])} (r_m = "
+            f"{geometry.r_m:g} m); Section II assumes starts outside every security disk, "
+            "||xi0 - zeta|| >= r_m")
     r = float(radius)
     if not (math.isfinite(r) and r >= 0):
         raise ParameterError(f"radius must be finite and >= 0, got {radius!r}")
