@@ -1,0 +1,463 @@
+"""Set-based bound on the clearance of every start of a box: :func:`box_bound`.
+
+The box centre's exact run (:func:`mapof_hybrid.sim.simulate`) gives the switching
+sequence to follow. Every start of the box is enclosed, phase by phase, as an affine form
+at its own switch time (:mod:`mapof_hybrid.reach.events`). Within a phase (mode ``p``,
+clock started at the phase start) the states at any fixed elapsed time are an exact
+affine image; over a grid of elapsed times the positions are enclosed step by step
+(:func:`mapof_hybrid.reach.affine.cell_sets`) and checked:
+
+* *no premature switch*: on every step, every (zone, active obstacle) the enclosure may
+  be in (:mod:`mapof_hybrid.reach.zonetable`; a row without a certified sign counts both
+  ways) is the current mode, or a zone whose dwell of Eq. (11) has provably not elapsed
+  (the rules decide: THEOREM, COROLLARY, PROMPT);
+* *the switch itself*: a guard crossing whose window has every other row certified and
+  the zone after it equal for all starts (and its dwell elapsed for all), or a dwell
+  expiry at whose instant the zone is certified for the whole enclosure;
+* *clearance*: lower bound = min over the steps of the distance from each obstacle to
+  the step's enclosure; upper bound = min over grid times (while no start can have
+  reached the target) of the largest distance from an obstacle to the enclosure.
+
+After the last switch (mode 1), once the mode-1 energy ``E = |xi'|^2/2 +
+k_eta |xi - eta|^2/2`` (non-increasing: ``E' = -k_d |xi'|^2``) of every start is below a
+level whose disk ``|xi - eta| <= sqrt(2 E / k_eta)`` lies outside every detection disk,
+the zone is 1 forever, mode 1 holds, every start converges to the target, and the
+clearance of the tail is at least ``min_j |eta - zeta_j| - sqrt(2 E / k_eta)``.
+
+Where the sequence is not the same for the whole box (a straddled guard, a grazing
+entry, a zone ambiguous where it matters) the result is undecided, with the start
+coordinate that contributes most to the enclosure as ``split_hint``.
+
+Units: m, s.
+
+References
+----------
+Archila, Vande Wouwer, Schiffer, Eq. (10)-(13), (16)-(19), Section V (mu = 5 cm).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..errors import ParameterError
+from ..model.geometry import Reading, as_reading
+from ..model.params import DwellTimes, Gains, Geometry, Mode, Scenario
+from ..model.partition import Partition
+from ..model.supervisor import Rules, SupervisorState, _rules, required_dwell
+from ..sim.exact import simulate
+from ..sim.flow import ModeFlow, mode_flow
+from ..sim.trajectory import Termination
+from .affine import REL, CellSets, cell_sets, dist_lower, dist_upper, line_range, point_sets
+from .events import Enclosure, GuardRow, cross, expire
+from .result import BoxBound
+from .zonetable import ALL, Rows, rows_of
+
+__all__ = ["box_bound"]
+
+Array = NDArray[np.float64]
+
+#: Coarse step of the time grid within a phase, s; failing steps are refined.
+H0 = 0.02
+#: Refinement levels (each splits a step in 4).
+LEVELS = 3
+#: Time margin on dwell comparisons, s (the supervisor's own tolerance is 1e-12 t).
+DT = 1e-9
+
+
+class _Undecided(Exception):
+    def __init__(self, reason: str, enc: Enclosure | None = None) -> None:
+        super().__init__(reason)
+        self.reason, self.enc = reason, enc
+
+
+@dataclass
+class _Acc:
+    """Bounds accumulated along the run."""
+
+    lb: float = math.inf
+    ub: float = math.inf
+    alive: bool = True  # no start can have reached the target yet
+
+
+def _box4(name: str, v: ArrayLike) -> Array:
+    try:
+        a = np.asarray(v, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be 4 numbers (x, y, vx, vy), got {v!r}") from None
+    if a.shape != (4,) or not np.all(np.isfinite(a)):
+        raise ParameterError(f"{name} must be 4 finite numbers (x, y, vx, vy), got {v!r}")
+    return a
+
+
+def _flows(gains: Gains, geometry: Geometry, scenario: Scenario,
+           reading: Reading | Partition) -> dict[tuple[int, int], ModeFlow]:
+    from ..model.geometry import virtual_goals
+    from ..model.modes import closed_loop_modes
+    from ..sim.flow import flow_from_affine
+
+    eta = scenario.eta
+    out = {(1, -1): mode_flow(gains, Mode.ATTRACTION, eta)}
+    for j, zeta in enumerate(scenario.zetas):
+        g1, g2 = virtual_goals(zeta, eta, geometry, reading)
+        ams = closed_loop_modes(gains, eta, zeta, g1, g2)
+        for md in (Mode.AVOID_1, Mode.AVOID_2, Mode.REPULSION):
+            out[(int(md), j)] = flow_from_affine(gains, ams[md], eta, obstacle=j)
+    return out
+
+
+class _Phase:
+    """Checks of one phase: mode, dwell table, enclosure at its start."""
+
+    def __init__(self, rows: Rows, flow: ModeFlow, enc: Enclosure, mode: int,
+                 dz: dict[int, float], zetas: Array, eta: Array, tol_pos: float,
+                 guard: tuple[int, int] | None = None) -> None:
+        self.rows, self.flow, self.enc, self.mode, self.dz = rows, flow, enc, mode, dz
+        self.G = enc.generators()
+        # the guard just crossed: every start sits on it at elapsed 0 and leaves it to
+        # the side ``sign`` while the slope keeps its sign (up to ``tau_g``)
+        self.guard = None if guard is None else (guard[0], guard[1],
+                                                 self._leave_time(guard[0], guard[1]))
+        self.G = enc.generators()
+        self.zetas, self.eta, self.tol_pos = zetas, eta, tol_pos
+        self._dmin: dict[frozenset[tuple[int, int]], float] = {}
+
+    def dmin(self, poss: frozenset[tuple[int, int]]) -> float:
+        """Smallest dwell among the zones ``poss`` allows other than the mode (inf: none)."""
+        if poss not in self._dmin:
+            zs = {1, 2, 3, 4} if poss == ALL else {z for z, _ in poss}
+            self._dmin[poss] = min((self.dz[z] for z in zs if z != self.mode),
+                                   default=math.inf)
+        return self._dmin[poss]
+
+    def signs(self, cen: Array, gen: Array, err: Array, margin: float = 0.0) -> NDArray[np.int8]:
+        """Certified signs ``(N, K)`` of every row over the sets (0: not certified)."""
+        R = self.rows
+        S = np.zeros((len(cen), len(R.k)), dtype=np.int8)
+        L, C = np.flatnonzero(R.is_line), np.flatnonzero(~R.is_line)
+        if len(L):
+            lo, hi = line_range(R.n[L], R.k[L], cen, gen, err + margin)
+            S[:, L] = np.where(lo > 0, 1, np.where(hi < 0, -1, 0))
+        if len(C):
+            dl = dist_lower(R.c[C], cen, gen, err + margin)
+            du = dist_upper(R.c[C], cen, gen, err + margin)
+            r = R.r[C]
+            S[:, C] = np.where(dl > r, 1, np.where(du < r, -1, 0))
+        return S
+
+    def _slopes(self, k: int, cs: CellSets) -> tuple[Array, Array]:
+        """Range of ``d g_k / dt`` over each step (interval arithmetic)."""
+        R = self.rows
+        vr = np.abs(cs.vel_g).sum(-1) + cs.vel_err[:, None]
+        if R.is_line[k]:
+            lo, hi = line_range(R.n[k][None], np.zeros(1), cs.vel_c, cs.vel_g, cs.vel_err)
+            return lo[:, 0], hi[:, 0]
+        pr = np.abs(cs.pos_g).sum(-1) + cs.pos_err[:, None]
+        w = cs.pos_c - R.c[k]
+        cands = np.stack([(w - pr) * (cs.vel_c - vr), (w - pr) * (cs.vel_c + vr),
+                          (w + pr) * (cs.vel_c - vr), (w + pr) * (cs.vel_c + vr)])
+        lo, hi = 2.0 * cands.min(0).sum(-1), 2.0 * cands.max(0).sum(-1)
+        return lo - REL * np.abs(lo) - 1e-12, hi + REL * np.abs(hi) + 1e-12
+
+    def _leave_time(self, k: int, sign: int) -> float:
+        tau = np.linspace(0.0, 0.2, 41)
+        cs = cell_sets(self.flow, point_sets(self.flow, tau, self.enc.c, self.G))
+        lo, hi = self._slopes(k, cs)
+        good = lo > 0 if sign > 0 else hi < 0
+        n_ok = len(good) if good.all() else int(np.argmin(good))
+        return float(tau[n_ok])
+
+    def _fails(self, tau: Array) -> tuple[NDArray[np.bool_], Array, Array]:
+        """Per step of ``tau``: premature switch possible; clearance lb; target-reachable."""
+        ps = point_sets(self.flow, tau, self.enc.c, self.G)
+        cs = cell_sets(self.flow, ps)
+        S = self.signs(cs.pos_c, cs.pos_g, cs.pos_err)
+        if self.guard is not None:
+            k, sgn, tau_g = self.guard
+            S[(cs.b <= tau_g) & (S[:, k] == 0), k] = sgn
+        bits = (S.astype(np.int64) + 1) @ (3 ** np.arange(S.shape[1], dtype=np.int64) % (2**62))
+        uniq, first, inv = np.unique(bits, return_index=True, return_inverse=True)
+        dm = np.array([self.dmin(self.rows.possible(tuple(int(x) for x in S[i])))
+                       for i in first])[inv.ravel()]
+        fail = dm <= cs.b + DT
+        lb = dist_lower(self.zetas, cs.pos_c, cs.pos_g, cs.pos_err).min(axis=1)
+        near_t = dist_lower(self.eta[None], cs.pos_c, cs.pos_g, cs.pos_err)[:, 0] <= self.tol_pos
+        return fail, lb, near_t
+
+    def scan(self, a: float, b: float, acc: _Acc, t_hi0: float, horizon: float) -> None:
+        """Check ``[a, b]`` of elapsed time; update the bounds; raise if undecided."""
+        if b <= a:
+            return
+        n = max(1, math.ceil((b - a) / H0))
+        tau = np.linspace(a, b, n + 1)
+        fail, lb, near_t = self._fails(tau)
+        for _ in range(LEVELS):
+            if not fail.any():
+                break
+            idx = np.flatnonzero(fail)
+            sub = (tau[idx, None] + (tau[idx + 1] - tau[idx])[:, None] * np.linspace(0, 1, 5))
+            f2, lb2, nt2 = self._fails(sub.ravel())
+            keep = np.ones(len(f2), dtype=bool)
+            keep[4::5] = False  # steps that join two refined steps
+            f2, lb2, nt2 = f2[keep].reshape(-1, 4), lb2[keep].reshape(-1, 4), nt2[keep].reshape(
+                -1, 4)
+            lb[idx] = np.maximum(lb[idx], lb2.min(1))
+            near_t[idx] = near_t[idx] & nt2.any(1)
+            if not f2.any():
+                fail[idx] = False
+                break
+            # keep refining the failing sub-steps only
+            new_tau = [tau[0]]
+            new_fail, new_lb, new_nt = [], [], []
+            j = 0
+            for i in range(len(fail)):
+                if j < len(idx) and idx[j] == i:
+                    new_tau.extend(sub[j, 1:].tolist())
+                    new_fail.extend(f2[j].tolist())
+                    new_lb.extend(lb2[j].tolist())
+                    new_nt.extend(nt2[j].tolist())
+                    j += 1
+                else:
+                    new_tau.append(tau[i + 1])
+                    new_fail.append(bool(fail[i]))
+                    new_lb.append(float(lb[i]))
+                    new_nt.append(bool(near_t[i]))
+            tau, fail = np.array(new_tau), np.array(new_fail)
+            lb, near_t = np.array(new_lb), np.array(new_nt)
+        acc.lb = min(acc.lb, float(lb.min()))
+        # upper bound: at grid times, while every start is still running
+        ps = point_sets(self.flow, tau, self.enc.c, self.G, order=1)
+        pc, pg = ps.pos(self.flow.q)
+        ub = dist_upper(self.zetas, pc, pg, np.zeros(len(tau))).min(axis=1)
+        for i in range(len(tau)):
+            if i > 0 and near_t[i - 1]:
+                acc.alive = False
+            if not acc.alive or t_hi0 + tau[i] > horizon:
+                break
+            acc.ub = min(acc.ub, float(ub[i]))
+        if fail.any():
+            i = int(np.argmax(fail))
+            raise _Undecided(f"mode {self.mode}: zone not certified on elapsed "
+                             f"[{tau[i]:.4g}, {tau[i + 1]:.4g}] s", self.enc)
+
+
+def _dwell_table(mode: int, from_rep: bool, first: bool, dwell: DwellTimes,
+                 rules: Rules) -> dict[int, float]:
+    if first:
+        return {z: 0.0 for z in (1, 2, 3, 4)}
+    st = SupervisorState(Mode(mode), 0.0, from_rep)
+    return {z: (math.inf if z == mode else required_dwell(st, z, dwell, rules))
+            for z in (1, 2, 3, 4)}
+
+
+def _guard(rows: Rows, i: int) -> GuardRow:
+    if rows.is_line[i]:
+        return GuardRow(False, rows.n[i], float(rows.k[i]), np.zeros(2), 0.0)
+    return GuardRow(True, np.zeros(2), 0.0, rows.c[i], float(rows.r[i]))
+
+
+def _row_at(rows: Rows, xi: Array, v: Array) -> int:
+    """The row the state crosses: smallest distance over normal speed (time to the row)."""
+    lin = np.abs(xi @ rows.n.T - rows.k)
+    w = xi - rows.c
+    dw = np.hypot(*w.T)
+    circ = np.abs(dw - rows.r)
+    sl = np.abs(np.where(rows.is_line, rows.n @ v, (w @ v) / np.maximum(dw, 1e-300)))
+    return int(np.argmin(np.where(rows.is_line, lin, circ) / np.maximum(sl, 1e-300)))
+
+
+def _hint(enc: Enclosure | None, cols: list[int]) -> int | None:
+    if enc is None or not cols:
+        return cols[0] if cols else None
+    score = np.hypot(enc.X[0], enc.X[1]) + np.abs(enc.T) * float(np.hypot(*enc.c[2:]))
+    return cols[int(np.argmax(score))]
+
+
+def box_bound(
+    scenario: Scenario,
+    gains: Gains,
+    geometry: Geometry,
+    dwell: DwellTimes,
+    lo: ArrayLike,
+    hi: ArrayLike,
+    *,
+    rules: Rules | str,
+    radius: float = 0.05,
+    horizon: float = 60.0,
+    reading: Reading | Partition | str = Reading.CORRECTED,
+    tol_pos: float = 0.05,
+    tol_vel: float = 0.05,
+) -> BoxBound:
+    """Sound bounds on the clearance of every start of the box ``[lo, hi]`` (module docstring).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Target and obstacles (its start is ignored).
+    gains, geometry, dwell
+        The loop (Eq. 8, 10, 11).
+    lo, hi : 4 floats
+        Box of starts ``(x, y, vx, vy)`` (m, m/s); ``lo == hi`` on a side is allowed.
+    rules : Rules or str
+        Dwell rules of the supervisor (required).
+    radius : float, default 0.05
+        The clearance that matters (m); only validated here (the bounds do not use it).
+    horizon : float, default 60
+        Final time of every run, s.
+    reading : Reading or Partition
+    tol_pos, tol_vel : float
+        Target test of the runs (m, m/s).
+
+    Returns
+    -------
+    BoxBound
+        ``t_claim = inf`` and ``reaches_target`` when the whole run of every start is
+        covered; an undecided bound (``clearance_lower_bound=None``, ``split_hint``)
+        when the box does not take one switching sequence provably.
+
+    Raises
+    ------
+    ParameterError
+        ``lo``/``hi`` not 4 finite numbers, ``lo > hi``, non-positive radius or horizon,
+        unknown rules or reading; a box centre the simulator refuses (inside a security
+        disk).
+    """
+    lo_, hi_ = _box4("lo", lo), _box4("hi", hi)
+    if np.any(lo_ > hi_):
+        raise ParameterError(f"lo {lo_.tolist()} exceeds hi {hi_.tolist()} on some side")
+    for name, v in (("radius", radius), ("horizon", horizon)):
+        if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
+            raise ParameterError(f"{name} must be a finite number > 0, got {v!r}")
+    rl, rd = _rules(rules), as_reading(reading)
+    centre = 0.5 * (lo_ + hi_)
+    half = 0.5 * (hi_ - lo_)
+    cols = [i for i in range(4) if half[i] > 0]
+    X0 = np.zeros((4, len(cols)))
+    for j, i in enumerate(cols):
+        X0[i, j] = half[i]
+    rad0 = REL * np.abs(centre) + 1e-12
+    sc = replace(scenario, start=(float(centre[0]), float(centre[1])),
+                 start_velocity=(float(centre[2]), float(centre[3])))
+    tr = simulate(sc, gains, geometry, dwell, reading=rd, rules=rl, horizon=horizon,
+                  tol_pos=tol_pos, tol_vel=tol_vel)
+    enc = Enclosure(centre, X0, rad0, 0.0, np.zeros(len(cols)), 0.0)
+    try:
+        return _run(tr, sc, gains, geometry, dwell, rl, rd, enc, horizon, tol_pos, cols)
+    except _Undecided as u:
+        return BoxBound(None, u.ub if hasattr(u, "ub") else None, False, 0.0,
+                        split_hint=_hint(u.enc, cols), reason=u.reason)
+
+
+def _run(tr, sc: Scenario, gains: Gains, geometry: Geometry, dwell: DwellTimes,  # type: ignore[no-untyped-def]
+         rules: Rules, reading: Reading | Partition, enc: Enclosure, horizon: float,
+         tol_pos: float, cols: list[int]) -> BoxBound:
+    rows = rows_of(sc, geometry, reading)
+    flows = _flows(gains, geometry, sc, reading)
+    zetas, eta = np.asarray(sc.zetas, dtype=float).reshape(-1, 2), np.asarray(sc.eta)
+    acc = _Acc()
+    if tr.termination not in (Termination.TARGET_REACHED, Termination.HORIZON):
+        raise _Undecided(f"centre run ended by {tr.termination.value}", enc)
+    # the zone of the start box
+    ph0 = _Phase(rows, flows[(1, -1)], enc, 1, {}, zetas, eta, tol_pos)
+    G0 = enc.generators()
+    S0 = ph0.signs(enc.c[None, :2], G0[None, :2], np.zeros(1))
+    poss0 = rows.possible(tuple(int(x) for x in S0[0]))
+    if poss0 == ALL or len({z for z, _ in poss0}) != 1:
+        raise _Undecided("zone of the start box not certified", enc)
+    mode, obs = next(iter(poss0))
+    if mode != 1 and len(poss0) != 1:
+        raise _Undecided("active obstacle of the start box not certified", enc)
+    from_rep, first = False, True
+    guard: tuple[int, int] | None = None
+    events = list(tr.events)
+    for i in range(1, len(events)):
+        if events[i].t == events[i - 1].t:
+            raise _Undecided("centre run switches twice at one instant", enc)
+    try:
+        for ev in events:
+            obs_used = obs if mode != 1 else -1
+            flow = flows[(mode, obs_used)]
+            dz = _dwell_table(mode, from_rep, first, dwell, rules)
+            ph = _Phase(rows, flow, enc, mode, dz, zetas, eta, tol_pos, guard)
+            t_hi0 = enc.t + enc.t_span
+            tau_est = ev.t - enc.t
+            d_to = dz[int(ev.to_mode)]
+            if not first and 0 < d_to < math.inf and abs(tau_est - d_to) < 1e-7:
+                # dwell expiry at the fixed elapsed time d_to
+                ph.scan(0.0, d_to - 10 * DT, acc, t_hi0, horizon)
+                nxt = expire(flow, enc, d_to)
+                ps = point_sets(flow, np.array([d_to]), enc.c, ph.G, order=2)
+                pc, pg = ps.pos(flow.q)
+                margin = 1e-6 + 1e-8 * float(ps.norm[0, 1])
+                S = ph.signs(pc, pg, np.zeros(1), margin)
+                poss = rows.possible(tuple(int(x) for x in S[0]))
+                if poss != frozenset({(int(ev.to_mode), int(ev.obstacle))}):
+                    raise _Undecided(f"zone at the dwell expiry t = {ev.t:.4g} s not certified "
+                                     f"for the whole box", enc)
+                guard = None
+            else:
+                seg = next(s for s in tr.segments if s.t0 <= ev.t <= s.t1)
+                xi_sw, v_sw = (a[0] for a in seg.state(np.array([ev.t])))
+                k = _row_at(rows, xi_sw, v_sw)
+                res = cross(flow, enc, _guard(rows, k), tau_est)
+                if isinstance(res, str):
+                    raise _Undecided(f"switch at t = {ev.t:.4g} s: {res}", enc)
+                ph.scan(0.0, res.tau_lo, acc, t_hi0, horizon)
+                cs = cell_sets(flow, point_sets(flow, np.array([res.tau_lo, res.tau_hi]),
+                                                enc.c, ph.G))
+                S = ph.signs(cs.pos_c, cs.pos_g, cs.pos_err, 1e-9)[0]
+                acc.lb = min(acc.lb, float(dist_lower(zetas, cs.pos_c, cs.pos_g,
+                                                      cs.pos_err).min()))
+                pre, post = S.copy(), S.copy()
+                pre[k], post[k] = -res.slope_sign, res.slope_sign
+                p_pre = rows.possible(tuple(int(x) for x in pre))
+                p_post = rows.possible(tuple(int(x) for x in post))
+                want = frozenset({(int(ev.to_mode), int(ev.obstacle))})
+                if p_post != want or dz[int(ev.to_mode)] > res.tau_lo - DT:
+                    raise _Undecided(f"switch at t = {ev.t:.4g} s: zone after the crossing or "
+                                     f"its dwell not the same for the whole box", enc)
+                if ph.dmin(p_pre) <= res.tau_hi + DT:
+                    raise _Undecided(f"switch at t = {ev.t:.4g} s: zone before the crossing "
+                                     f"could switch earlier", enc)
+                nxt = res.enclosure
+                guard = (k, res.slope_sign)
+            from_rep = mode == 4
+            mode, obs = int(ev.to_mode), int(ev.obstacle)
+            first = False
+            enc = nxt
+        # the last phase
+        obs_used = obs if mode != 1 else -1
+        flow = flows[(mode, obs_used)]
+        dz = _dwell_table(mode, from_rep, first, dwell, rules)
+        ph = _Phase(rows, flow, enc, mode, dz, zetas, eta, tol_pos, guard)
+        t_hi0 = enc.t + enc.t_span
+        t_lo0 = enc.t - enc.t_span
+        a, chunk = 0.0, 1.0
+        d_eta = np.hypot(*(zetas - eta).T) if len(zetas) else np.array([math.inf])
+        while True:
+            b = a + chunk
+            ph.scan(a, b, acc, t_hi0, horizon)
+            if mode == 1:
+                tau = np.linspace(a, b, 21)[1:]
+                ps = point_sets(flow, tau, enc.c, ph.G, order=2)
+                E = 0.5 * ps.norm[:, 1] ** 2 + 0.5 * gains.k_eta * ps.norm[:, 0] ** 2
+                R_E = np.sqrt(2.0 * E / gains.k_eta) * (1 + REL) + 1e-9
+                ok = np.all(d_eta[None, :] - R_E[:, None] > geometry.r_d + 1e-6, axis=1)
+                if ok.any():
+                    i = int(np.argmax(ok))
+                    # steps up to tau[i] are checked (they lie in [a, b])
+                    acc.lb = min(acc.lb, float((d_eta - R_E[i]).min()))
+                    return BoxBound(acc.lb, max(acc.ub, acc.lb) if math.isfinite(acc.ub)
+                                    else None, True, math.inf, reason="")
+            if t_lo0 + b >= horizon:
+                t_claim = max(0.0, min(horizon, t_lo0 + b))
+                return BoxBound(acc.lb, max(acc.ub, acc.lb) if math.isfinite(acc.ub)
+                                else None, False, t_claim,
+                                reason="horizon reached before the target was certified")
+            a = b
+    except _Undecided as u:
+        u.ub = acc.ub if math.isfinite(acc.ub) else None  # type: ignore[attr-defined]
+        raise

@@ -1,0 +1,247 @@
+"""One switch of a set of starts, each at its own switch time: guard crossings and expiries.
+
+The state of every start ``u in [-1, 1]^m`` right after its ``k``-th switch, *at its own
+switch time*, is enclosed as an affine form ``x_k(u) = c_k + X_k u + [-r_k, r_k]`` and
+the switch time as ``t_k(u) = t_k + T_k . u + [-rt_k, rt_k]`` (:class:`Enclosure`).
+
+Guard crossing (a zone boundary ``g(xi) = 0``, a line ``n . xi - k`` or a circle
+``|xi - c|^2 - r^2``). With ``h(tau, u) = g(phi_p(tau, x_k(u)))`` and ``tau_c`` the
+centre's crossing, the mean-value theorem in ``tau`` gives, for each start,
+
+    tau(u) - tau_c = -h(tau_c, u) / sigma,     sigma = dh/dtau at some point of the window,
+
+``h(tau_c, u)`` is affine in ``u`` for a line and affine plus a quadratic term bounded by
+``(sum |g_i|)^2`` for a circle, and ``sigma`` ranges over an interval ``[s_lo, s_hi]``
+not containing 0, bounded over a window that provably contains every root (interval
+Newton: ``max |h(tau_c, .)| / min |sigma| <`` half the window). Then
+``tau(u) = tau_c + T u + rho``, ``T = -grad_u h / sigma_c`` and ``|rho|`` bounded by the
+constant, quadratic and ``1/sigma - 1/sigma_c`` terms (second order in the box size).
+A window whose slope interval contains 0 (a grazing entry) is refused. The state at the
+switch is ``phi_p(tau_c, x_k(u)) + (tau(u) - tau_c) fbar`` with ``fbar`` in the hull of the
+vector field over the window: linear part ``Phi(tau_c) X_k + f_c T`` (the saltation
+structure), remainder ``|rho| |f_c| + |tau - tau_c| max |f - f_c|``.
+
+Dwell expiry (Eq. 11): the switch happens at the fixed elapsed time ``T_D`` after the
+switch that started the clock, which is the phase start: ``x_{k+1} = phi_p(T_D, x_k)``
+is an exact affine image, ``T_{k+1} = T_k``.
+
+References
+----------
+Archila, Vande Wouwer, Schiffer, Eq. (10), (11), (16); Althoff and Krogh, HSCC 2012
+(guard intersection by hyperplane maps); Kong, Payne, Zhu, Johnson, Proc. IEEE 2024
+(saltation matrices).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..sim.flow import ModeFlow
+from .affine import ABS, REL, cell_sets, coefficients, map_state, point_sets
+
+__all__ = ["Crossing", "Enclosure", "GuardRow", "cross", "expire"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Enclosure:
+    """Every start's state at its own switch time, and that time (module docstring).
+
+    Attributes
+    ----------
+    c : (4,) ndarray
+        Centre state ``(x, y, vx, vy)`` (the box centre's exact run).
+    X : (4, m) ndarray
+        Linear part in the start offset ``u``.
+    rad : (4,) ndarray
+        Remainder half-widths.
+    t : float
+        Centre's switch time, s.
+    T : (m,) ndarray
+        Linear part of the switch time.
+    rt : float
+        Remainder of the switch time, s.
+    """
+
+    c: Array
+    X: Array
+    rad: Array
+    t: float
+    T: Array
+    rt: float
+
+    @property
+    def m(self) -> int:
+        return int(self.X.shape[1])
+
+    def generators(self) -> Array:
+        """``[X, diag(rad)]``: the enclosure as a zonotope (4, m + 4)."""
+        return np.hstack([self.X, np.diag(self.rad)])
+
+    @property
+    def t_span(self) -> float:
+        """Half-width of the switch-time enclosure, s."""
+        return float(np.abs(self.T).sum() + self.rt)
+
+
+@dataclass(frozen=True)
+class GuardRow:
+    """A zone boundary ``w (|xi - c|^2 - r^2) + (1 - w)(n . xi - k)``, ``w in {0, 1}``."""
+
+    circle: bool
+    n: Array
+    k: float
+    c: Array
+    r: float
+
+
+@dataclass(frozen=True)
+class Crossing:
+    """Result of :func:`cross`: the next enclosure, the window, the slope sign."""
+
+    enclosure: Enclosure
+    tau_c: float
+    tau_lo: float
+    tau_hi: float
+    slope_sign: int
+
+
+def _g_and_slope(row: GuardRow, p: Array, v: Array) -> tuple[float, float]:
+    if row.circle:
+        w = p - row.c
+        return float(w @ w - row.r * row.r), float(2.0 * w @ v)
+    return float(row.n @ p - row.k), float(row.n @ v)
+
+
+def centre_root(flow: ModeFlow, c: Array, row: GuardRow, tau_est: float) -> float:
+    """The centre's crossing time near ``tau_est`` (Newton on the closed form), s."""
+    tau = max(tau_est, 0.0)
+    e0, v0 = c[:2] - flow.q, c[2:]
+    for _ in range(30):
+        k = coefficients(flow, np.array([tau]), 2)[0]
+        p = flow.q + k[0, 0] * e0 + k[0, 1] * v0
+        v = k[1, 0] * e0 + k[1, 1] * v0
+        g, s = _g_and_slope(row, p, v)
+        if s == 0.0:
+            break
+        step = g / s
+        tau -= step
+        if abs(step) < 1e-15 * max(1.0, tau):
+            break
+    return tau
+
+
+def _box(cen: Array, gen: Array, err: Array) -> tuple[Array, Array]:
+    """Interval hull ``[lo, hi]`` (2,) of a single 2-D zonotope inflated by ``err``."""
+    r = np.abs(gen).sum(-1) + err
+    return cen - r, cen + r
+
+
+def _imul(a: tuple[float, float], b: tuple[float, float]) -> tuple[float, float]:
+    p = (a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1])
+    return min(p), max(p)
+
+
+def cross(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float) -> Crossing | str:
+    """Carry ``enc`` through the first crossing of ``row`` near elapsed time ``tau_est``.
+
+    Returns a :class:`Crossing`, or a reason (str) when the crossing cannot be enclosed
+    (grazing: the slope interval over the window contains 0; a window reaching back to
+    the phase start).
+    """
+    m = enc.m
+    G = enc.generators()
+    tau_c = centre_root(flow, enc.c, row, tau_est)
+    if not (tau_c > 0.0 and abs(tau_c - tau_est) < 1e-6 + 1e-6 * tau_est):
+        return f"centre crossing not found near tau = {tau_est:.6g} s"
+    ps = point_sets(flow, np.array([tau_c]), enc.c, G, order=3)
+    p, Gp = ps.cen[0, 0] + flow.q, ps.gen[0, 0]
+    v, a = ps.cen[0, 1], ps.cen[0, 2]
+    if row.circle:
+        w = p - row.c
+        H0 = float(w @ w - row.r * row.r)
+        Hlin = 2.0 * (w @ Gp)
+        ext = float(np.hypot(Gp[0], Gp[1]).sum())
+        Hq = ext * ext
+        s_c = float(2.0 * w @ v)
+        scale = float(w @ w + row.r * row.r)
+    else:
+        H0 = float(row.n @ p - row.k)
+        Hlin = row.n @ Gp
+        Hq = 0.0
+        s_c = float(row.n @ v)
+        scale = float(np.abs(row.n) @ np.abs(p) + abs(row.k))
+    Hq = Hq + REL * scale + ABS * 1e-3
+    Hmax = abs(H0) + float(np.abs(Hlin).sum()) + Hq
+    if s_c == 0.0:
+        return "grazing: zero slope at the centre's crossing"
+    width = 2.0 * Hmax / abs(s_c) + 1e-9
+    ok = False
+    for _ in range(6):
+        lo, hi = tau_c - width, tau_c + width
+        if lo <= 0.0:
+            return "crossing window reaches the phase start"
+        cs = cell_sets(flow, point_sets(flow, np.array([lo, hi]), enc.c, G))
+        if row.circle:
+            plo, phi = _box(cs.pos_c[0] - row.c, cs.pos_g[0], cs.pos_err[0])
+            vlo, vhi = _box(cs.vel_c[0], cs.vel_g[0], cs.vel_err[0])
+            ix = _imul((plo[0], phi[0]), (vlo[0], vhi[0]))
+            iy = _imul((plo[1], phi[1]), (vlo[1], vhi[1]))
+            sl, sh = 2.0 * (ix[0] + iy[0]), 2.0 * (ix[1] + iy[1])
+        else:
+            mid = float(row.n @ cs.vel_c[0])
+            rr = float(np.abs(row.n @ cs.vel_g[0]).sum() + cs.vel_err[0])
+            sl, sh = mid - rr, mid + rr
+        sl, sh = sl - REL * abs(sl) - ABS * 1e-3, sh + REL * abs(sh) + ABS * 1e-3
+        if sl <= 0.0 <= sh:
+            return f"grazing: slope interval [{sl:.3g}, {sh:.3g}] of the guard contains 0"
+        smin = min(abs(sl), abs(sh))
+        if Hmax / smin < width:
+            ok = True
+            break
+        width = 1.5 * Hmax / smin + 1e-9
+    if not ok:
+        return "crossing window did not converge"
+    sgn = 1 if s_c > 0 else -1
+    Tall = -Hlin / s_c
+    T = Tall[:m]
+    dev = max(abs(1.0 / sl - 1.0 / s_c), abs(1.0 / sh - 1.0 / s_c))
+    rt = (abs(H0) + float(np.abs(Hlin[m:]).sum()) + Hq) / abs(s_c) + Hmax * dev
+    rt = rt * (1.0 + REL) + 1e-13 * max(1.0, tau_c)
+    span = float(np.abs(T).sum() + rt)
+    # the state at the switch: phi(tau_c, x) + (tau - tau_c) fbar
+    c1, XG, Phi = map_state(flow, tau_c, enc.c, G)
+    f_c = np.concatenate([v, a])
+    vb_lo, vb_hi = _box(cs.vel_c[0] - v, cs.vel_g[0], cs.vel_err[0])
+    ab_lo, ab_hi = _box(cs.acc_c[0] - a, cs.acc_g[0], cs.acc_err[0])
+    dfv = np.maximum(np.abs(vb_lo), np.abs(vb_hi))
+    dfa = np.maximum(np.abs(ab_lo), np.abs(ab_hi))
+    df = np.concatenate([dfv, dfa])
+    X1 = XG[:, :m] + np.outer(f_c, T)
+    rad1 = np.abs(XG[:, m:]).sum(1) + rt * np.abs(f_c) + span * df
+    rad1 = rad1 + REL * (np.abs(c1) + np.abs(X1).sum(1) + rad1) + 1e-12
+    nxt = Enclosure(c1, X1, rad1, enc.t + tau_c, enc.T + T, enc.rt + rt)
+    # a window of at least 1e-6 s: the steps before it then end provably off the guard
+    wide = max(span, 1e-6)
+    return Crossing(nxt, tau_c, tau_c - wide, tau_c + wide, sgn)
+
+
+def expire(flow: ModeFlow, enc: Enclosure, T_D: float) -> Enclosure:
+    """``enc`` carried through a dwell expiry at elapsed time ``T_D`` (exact affine image).
+
+    The supervisor may switch up to ``1e-12 max(1, t)`` s early (its dwell tolerance):
+    covered by a remainder ``1e-9 |f|``.
+    """
+    m = enc.m
+    G = enc.generators()
+    c1, XG, _ = map_state(flow, T_D, enc.c, G)
+    ps = point_sets(flow, np.array([T_D]), enc.c, G, order=3)
+    fmax = np.concatenate([ps.norm[0, 1:2].repeat(2), ps.norm[0, 2:3].repeat(2)])
+    X1 = XG[:, :m]
+    rad1 = np.abs(XG[:, m:]).sum(1) + 1e-9 * fmax
+    rad1 = rad1 + REL * (np.abs(c1) + np.abs(X1).sum(1) + rad1) + 1e-12
+    return Enclosure(c1, X1, rad1, enc.t + T_D, enc.T.copy(), enc.rt + 1e-9)
