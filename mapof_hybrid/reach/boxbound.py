@@ -232,7 +232,9 @@ class _Phase:
         ps = point_sets(self.flow, tau, self.enc.c, self.G, order=1)
         pc, pg = ps.pos(self.flow.q)
         ub = dist_upper(self.zetas, pc, pg, np.zeros(len(tau))).min(axis=1)
-        for i in range(len(tau)):
+        # only up to the first step that may hold a switch: later sets are not the runs
+        last = int(np.argmax(fail)) if fail.any() else len(tau) - 1
+        for i in range(last + 1):
             if i > 0 and near_t[i - 1]:
                 acc.alive = False
             if not acc.alive or t_hi0 + tau[i] > horizon:
@@ -242,6 +244,18 @@ class _Phase:
             i = int(np.argmax(fail))
             raise _Undecided(f"mode {self.mode}: zone not certified on elapsed "
                              f"[{tau[i]:.4g}, {tau[i + 1]:.4g}] s", self.enc)
+
+
+def _all_in_target(flow: ModeFlow, enc: Enclosure, tau0: float, t_hi0: float,
+                   horizon: float, tol_pos: float, tol_vel: float) -> bool:
+    """Whether every start is inside the target test before the horizon (mode 1 for ever)."""
+    G = enc.generators()
+    tau = np.arange(tau0, max(tau0, horizon - t_hi0), 0.05)
+    if len(tau) == 0:
+        return False
+    ps = point_sets(flow, tau, enc.c, G, order=2)
+    q = (ps.norm[:, 0] / tol_pos) ** 2 + (ps.norm[:, 1] / tol_vel) ** 2
+    return bool(np.any(q * (1 + 1e-6) < 1.0))
 
 
 def _dwell_table(mode: int, from_rep: bool, first: bool, dwell: DwellTimes,
@@ -345,7 +359,8 @@ def box_bound(
                   tol_pos=tol_pos, tol_vel=tol_vel)
     enc = Enclosure(centre, X0, rad0, 0.0, np.zeros(len(cols)), 0.0)
     try:
-        return _run(tr, sc, gains, geometry, dwell, rl, rd, enc, horizon, tol_pos, cols)
+        return _run(tr, sc, gains, geometry, dwell, rl, rd, enc, horizon, tol_pos, tol_vel,
+                    cols)
     except _Undecided as u:
         return BoxBound(None, u.ub if hasattr(u, "ub") else None, False, 0.0,
                         split_hint=_hint(u.enc, cols), reason=u.reason)
@@ -353,7 +368,7 @@ def box_bound(
 
 def _run(tr, sc: Scenario, gains: Gains, geometry: Geometry, dwell: DwellTimes,  # type: ignore[no-untyped-def]
          rules: Rules, reading: Reading | Partition, enc: Enclosure, horizon: float,
-         tol_pos: float, cols: list[int]) -> BoxBound:
+         tol_pos: float, tol_vel: float, cols: list[int]) -> BoxBound:
     rows = rows_of(sc, geometry, reading)
     flows = _flows(gains, geometry, sc, reading)
     zetas, eta = np.asarray(sc.zetas, dtype=float).reshape(-1, 2), np.asarray(sc.eta)
@@ -388,6 +403,10 @@ def _run(tr, sc: Scenario, gains: Gains, geometry: Geometry, dwell: DwellTimes, 
             if not first and 0 < d_to < math.inf and abs(tau_est - d_to) < 1e-7:
                 # dwell expiry at the fixed elapsed time d_to
                 ph.scan(0.0, d_to - 10 * DT, acc, t_hi0, horizon)
+                gap = cell_sets(flow, point_sets(flow, np.array([d_to - 10 * DT, d_to]),
+                                                 enc.c, ph.G))
+                acc.lb = min(acc.lb, float(dist_lower(zetas, gap.pos_c, gap.pos_g,
+                                                      gap.pos_err).min()))
                 nxt = expire(flow, enc, d_to)
                 ps = point_sets(flow, np.array([d_to]), enc.c, ph.G, order=2)
                 pc, pg = ps.pos(flow.q)
@@ -450,8 +469,10 @@ def _run(tr, sc: Scenario, gains: Gains, geometry: Geometry, dwell: DwellTimes, 
                     i = int(np.argmax(ok))
                     # steps up to tau[i] are checked (they lie in [a, b])
                     acc.lb = min(acc.lb, float((d_eta - R_E[i]).min()))
-                    return BoxBound(acc.lb, max(acc.ub, acc.lb) if math.isfinite(acc.ub)
-                                    else None, True, math.inf, reason="")
+                    ub = max(acc.ub, acc.lb) if math.isfinite(acc.ub) else None
+                    t_in = _all_in_target(flow, enc, tau[i], t_hi0, horizon, tol_pos, tol_vel)
+                    return BoxBound(acc.lb, ub, t_in, math.inf, reason="" if t_in else
+                                    "target not certified within the horizon")
             if t_lo0 + b >= horizon:
                 t_claim = max(0.0, min(horizon, t_lo0 + b))
                 return BoxBound(acc.lb, max(acc.ub, acc.lb) if math.isfinite(acc.ub)

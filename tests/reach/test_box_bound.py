@@ -1,0 +1,157 @@
+"""reach.box_bound against dense sampling of exact runs (the independent second algorithm).
+
+Every number of a BoxBound is a promise about every start of the box: each sampled
+start's exact clearance (:func:`mapof_hybrid.sim.clearance.trajectory_clearance` of
+:func:`mapof_hybrid.sim.simulate`) must lie within ``[lower, upper]`` and, when
+``reaches_target``, each sampled run must reach the target. Boxes: Scenario 1's start
+box at the widths of issue 19, random boxes of the Scenario 2 start region under the
+three rule sets, and constructed forks (a glancing entry into a detection disk, boxes
+across the fork of Scenario 2's start (-5, 2)) where two switching sequences meet: there
+the result must be undecided or still bracket the samples.
+"""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from mapof_hybrid.errors import ParameterError
+from mapof_hybrid.model import paper
+from mapof_hybrid.reach import BoxBound, box_bound
+from mapof_hybrid.sim import simulate
+from mapof_hybrid.sim.clearance import trajectory_clearance
+
+P = (paper.GAINS, paper.GEOMETRY, paper.DWELL)
+
+
+def _sample(sc, lo, hi, rules, n, rng):
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    U = rng.uniform(size=(n, 4))
+    U[:4, :2] = [[0, 0], [0, 1], [1, 0], [1, 1]]  # corners of the position box
+    out = []
+    for u in U:
+        x = lo + (hi - lo) * u
+        s2 = replace(sc, start=(x[0], x[1]), start_velocity=(x[2], x[3]))
+        tr = simulate(s2, *P, rules=rules)
+        seq = tuple((int(e.to_mode), int(e.obstacle)) for e in tr.events)
+        out.append((trajectory_clearance(tr).distance, tr.reached_target, seq))
+    return out
+
+
+def _assert_sound(b: BoxBound, samples):
+    cl = np.array([s[0] for s in samples])
+    if b.clearance_lower_bound is not None:
+        assert cl.min() >= b.clearance_lower_bound - 1e-12, (b, cl.min())
+    if b.clearance_upper_bound is not None:
+        assert cl.max() <= b.clearance_upper_bound + 1e-12, (b, cl.max())
+    if b.reaches_target:
+        assert all(s[1] for s in samples)
+
+
+@pytest.mark.parametrize("w", [0.125, 0.25, 0.5])
+def test_scenario1_boxes_are_certified_and_sound(w):
+    lo, hi = (-5 - w / 2, 2 - w / 2, 0, 0), (-5 + w / 2, 2 + w / 2, 0, 0)
+    b = box_bound(paper.SCENARIO_1, *P, lo, hi, rules="corollary")
+    assert b.reaches_target and b.t_claim == np.inf and b.branches == 1
+    # issue 19's bar: the 0.5 m box with a bound of at least 3.0 m
+    assert b.clearance_lower_bound >= 3.0
+    _assert_sound(b, _sample(paper.SCENARIO_1, lo, hi, "corollary", 24,
+                             np.random.default_rng(int(w * 1000))))
+
+
+def test_scenario1_box_with_velocities_is_sound():
+    lo, hi = (-5.05, 1.95, -0.1, -0.1), (-4.95, 2.05, 0.1, 0.1)
+    b = box_bound(paper.SCENARIO_1, *P, lo, hi, rules="theorem")
+    _assert_sound(b, _sample(paper.SCENARIO_1, lo, hi, "theorem", 24,
+                             np.random.default_rng(5)))
+    assert b.clearance_lower_bound is not None
+
+
+@pytest.mark.parametrize("rules", ["corollary", "theorem", "prompt"])
+def test_random_scenario2_boxes_are_sound(rules):
+    rng = np.random.default_rng({"corollary": 1, "theorem": 2, "prompt": 3}[rules])
+    decided = 0
+    for _ in range(8):
+        c = rng.uniform([-7, -7], [-3, 9])
+        w = rng.choice([0.02, 0.05, 0.125, 0.25])
+        lo, hi = (c[0] - w / 2, c[1] - w / 2, 0, 0), (c[0] + w / 2, c[1] + w / 2, 0, 0)
+        b = box_bound(paper.SCENARIO_2, *P, lo, hi, rules=rules)
+        _assert_sound(b, _sample(paper.SCENARIO_2, lo, hi, rules, 10, rng))
+        decided += b.clearance_lower_bound is not None
+    assert decided >= 2  # the method decides boxes, not only refuses
+
+
+def _seq(sc, x, y, rules):
+    tr = simulate(sc.with_start((x, y)), *P, rules=rules)
+    return tuple((int(e.to_mode), int(e.obstacle)) for e in tr.events)
+
+
+def _fork_y(sc, x, ys, rules):
+    """A y on the line of starts at rest at ``x`` where the switching sequence changes.
+
+    The first change on the grid ``ys``, bisected to 1e-9 m: the start box around it
+    straddles a fork (a glancing entry, a wedge line at an expiry, ...).
+    """
+    seqs = [_seq(sc, x, y, rules) for y in ys]
+    i = next(i for i in range(len(ys) - 1) if seqs[i] != seqs[i + 1])
+    a, b, sa = ys[i], ys[i + 1], seqs[i]
+    while b - a > 1e-9:
+        m = 0.5 * (a + b)
+        if _seq(sc, x, m, rules) == sa:
+            a = m
+        else:
+            b = m
+    return 0.5 * (a + b)
+
+
+@pytest.mark.parametrize("sc, rules, ys", [
+    (paper.SCENARIO_1, "corollary", np.arange(2.0, 12.0, 0.25)),
+    (paper.SCENARIO_1, "prompt", np.arange(2.0, 12.0, 0.25)),
+    (paper.SCENARIO_1, "theorem", np.arange(-8.0, 2.0, 0.25)),
+    (paper.SCENARIO_2, "corollary", np.arange(2.0, 9.0, 0.25)),
+], ids=["s1-corollary", "s1-prompt", "s1-theorem", "s2-corollary"])
+@pytest.mark.parametrize("w", [1e-6, 1e-3, 0.05])
+def test_fork_boxes_are_never_proved_wrongly(sc, rules, ys, w):
+    y = _fork_y(sc, -5.0, ys, rules)
+    lo, hi = (-5.0, y - w / 2, 0, 0), (-5.0, y + w / 2, 0, 0)
+    b = box_bound(sc, *P, lo, hi, rules=rules)
+    s = _sample(sc, lo, hi, rules, 12, np.random.default_rng(11))
+    assert len({x[2] for x in s}) > 1  # the box is a fork
+    _assert_sound(b, s)
+    assert (b.clearance_lower_bound is None and b.split_hint == 1) or b.branches > 1
+    assert b.reason or b.branches > 1
+
+
+@pytest.mark.parametrize("rules", ["corollary", "prompt", "theorem"])
+def test_fork_boxes_of_scenario2_are_undecided_or_sound(rules):
+    # around (-5, 2) of Scenario 2 the sequences differ across a 0.125 m box
+    lo, hi = (-5.0625, 1.9375, 0, 0), (-4.9375, 2.0625, 0, 0)
+    b = box_bound(paper.SCENARIO_2, *P, lo, hi, rules=rules)
+    s = _sample(paper.SCENARIO_2, lo, hi, rules, 16, np.random.default_rng(2))
+    _assert_sound(b, s)
+    if len({x[2] for x in s}) > 1:
+        assert b.clearance_lower_bound is None or b.branches > 1
+
+
+def test_horizon_limits_the_claim():
+    w = 0.1
+    lo, hi = (-5 - w / 2, 2 - w / 2, 0, 0), (-5 + w / 2, 2 + w / 2, 0, 0)
+    b = box_bound(paper.SCENARIO_1, *P, lo, hi, rules="corollary", horizon=3.0)
+    assert not b.reaches_target
+    assert b.t_claim <= 3.0
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(lo=(0, 0, 0), hi=(1, 1, 0, 0)), "lo must be 4"),
+    (dict(lo=(0, 0, 0, 0), hi=(1, np.nan, 0, 0)), "hi must be 4 finite"),
+    (dict(lo=(1, 0, 0, 0), hi=(0, 1, 0, 0)), "exceeds"),
+    (dict(radius=0.0), "radius"),
+    (dict(horizon=-1.0), "horizon"),
+    (dict(rules="sometimes"), "rules must be one of"),
+])
+def test_bad_input_raises_parameter_error(kw, match):
+    args = dict(lo=(-5.1, 1.9, 0, 0), hi=(-4.9, 2.1, 0, 0), rules="corollary")
+    args.update(kw)
+    with pytest.raises(ParameterError, match=match):
+        box_bound(paper.SCENARIO_1, *P, **args)
