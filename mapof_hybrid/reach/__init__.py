@@ -16,5 +16,13 @@ from __future__ import annotations
 
 from .boxbound import box_bound
 from .result import BoxBound
+from .sensitivity import EventSensitivity, GrazingError, RunSensitivity, sensitivity
 
-__all__ = ["BoxBound", "box_bound"]
+__all__ = [
+    "BoxBound",
+    "EventSensitivity",
+    "GrazingError",
+    "RunSensitivity",
+    "box_bound",
+    "sensitivity",
+]

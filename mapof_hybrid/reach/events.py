@@ -42,7 +42,7 @@ from numpy.typing import NDArray
 from ..sim.flow import ModeFlow
 from .affine import ABS, REL, cell_sets, coefficients, map_state, point_sets
 
-__all__ = ["Crossing", "Enclosure", "GuardRow", "cross", "expire"]
+__all__ = ["Crossing", "Enclosure", "GuardRow", "cross", "expire", "linear_crossing"]
 
 Array = NDArray[np.float64]
 
@@ -207,12 +207,9 @@ def cross(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float) -> Cros
     if not ok:
         return "crossing window did not converge"
     sgn = 1 if s_c > 0 else -1
-    Tall = -Hlin / s_c
-    T = Tall[:m]
     dev = max(abs(1.0 / sl - 1.0 / s_c), abs(1.0 / sh - 1.0 / s_c))
     rt = (abs(H0) + float(np.abs(Hlin[m:]).sum()) + Hq) / abs(s_c) + Hmax * dev
     rt = rt * (1.0 + REL) + 1e-13 * max(1.0, tau_c)
-    span = float(np.abs(T).sum() + rt)
     # the state at the switch: phi(tau_c, x) + (tau - tau_c) fbar
     c1, XG, Phi = map_state(flow, tau_c, enc.c, G)
     f_c = np.concatenate([v, a])
@@ -221,13 +218,48 @@ def cross(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float) -> Cros
     dfv = np.maximum(np.abs(vb_lo), np.abs(vb_hi))
     dfa = np.maximum(np.abs(ab_lo), np.abs(ab_hi))
     df = np.concatenate([dfv, dfa])
-    X1 = XG[:, :m] + np.outer(f_c, T)
+    grad = np.concatenate([2.0 * (p - row.c) if row.circle else row.n, np.zeros(2)])
+    T, X1 = linear_crossing(Phi, enc.X, grad, f_c, grazing_tol=0.0)
+    span = float(np.abs(T).sum() + rt)
     rad1 = np.abs(XG[:, m:]).sum(1) + rt * np.abs(f_c) + span * df
     rad1 = rad1 + REL * (np.abs(c1) + np.abs(X1).sum(1) + rad1) + 1e-12
     nxt = Enclosure(c1, X1, rad1, enc.t + tau_c, enc.T + T, enc.rt + rt)
     # a window of at least 1e-6 s: the steps before it then end provably off the guard
     wide = max(span, 1e-6)
     return Crossing(nxt, tau_c, tau_c - wide, tau_c + wide, sgn)
+
+
+def linear_crossing(Phi: Array, X: Array, grad: Array, f: Array,
+                    grazing_tol: float = 1e-9) -> tuple[Array, Array]:
+    """First-order map of a guard crossing: ``T = -grad^T Phi X / (grad . f)``, ``X_+``.
+
+    Parameters
+    ----------
+    Phi : (4, 4) ndarray
+        ``e^{A_p tau_c}``: the flow's state derivative up to the crossing.
+    X : (4, m) ndarray
+        Derivative of the state at the phase start.
+    grad : (4,) ndarray
+        Gradient of the guard in ``(xi, xi')`` at the crossing.
+    f : (4,) ndarray
+        Vector field ``A_p x + b_p`` at the crossing.
+
+    Raises
+    ------
+    GrazingError
+        ``|grad . f| <= grazing_tol |grad| |f|``: the crossing is tangential and the
+        switch time is not differentiable there (never differentiated through).
+    """
+    from .sensitivity import GrazingError
+
+    slope = float(grad @ f)
+    if abs(slope) <= grazing_tol * float(np.linalg.norm(grad) * np.linalg.norm(f)):
+        raise GrazingError(f"grazing event: guard slope {slope:.3g} is tangential "
+                           f"(|grad g| = {np.linalg.norm(grad):.3g}, |f| = "
+                           f"{np.linalg.norm(f):.3g})")
+    PX = Phi @ X
+    T = -(grad @ PX) / slope
+    return T, PX + np.outer(f, T)
 
 
 def expire(flow: ModeFlow, enc: Enclosure, T_D: float) -> Enclosure:
