@@ -89,7 +89,10 @@ def map_state(flow: ModeFlow, tau: float, c: Array, G: Array) -> tuple[Array, Ar
 
 @dataclass(frozen=True)
 class PointSets:
-    """Derivative zonotopes at grid times: ``e^{(k)}`` centre ``(N, K, 2)``, gens ``(N, K, 2, n)``."""
+    """Derivative zonotopes at grid times.
+
+    ``e^{(k)}``: centres ``(N, K, 2)``, generators ``(N, K, 2, n)``.
+    """
 
     tau: Array
     cen: Array

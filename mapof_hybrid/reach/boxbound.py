@@ -50,7 +50,7 @@ from ..model.partition import Partition
 from ..model.supervisor import Rules, SupervisorState, _rules, required_dwell
 from ..sim.exact import simulate
 from ..sim.flow import ModeFlow, mode_flow
-from ..sim.trajectory import Termination
+from ..sim.trajectory import HybridTrajectory, Termination
 from .affine import REL, CellSets, cell_sets, dist_lower, dist_upper, line_range, point_sets
 from .events import Enclosure, GuardRow, cross, expire
 from .result import BoxBound
@@ -72,6 +72,7 @@ class _Undecided(Exception):
     def __init__(self, reason: str, enc: Enclosure | None = None) -> None:
         super().__init__(reason)
         self.reason, self.enc = reason, enc
+        self.ub: float | None = None
 
 
 @dataclass
@@ -170,7 +171,7 @@ class _Phase:
         n_ok = len(good) if good.all() else int(np.argmin(good))
         return float(tau[n_ok])
 
-    def _fails(self, tau: Array) -> tuple[NDArray[np.bool_], Array, Array]:
+    def _fails(self, tau: Array) -> tuple[NDArray[np.bool_], Array, NDArray[np.bool_]]:
         """Per step of ``tau``: premature switch possible; clearance lb; target-reachable."""
         ps = point_sets(self.flow, tau, self.enc.c, self.G)
         cs = cell_sets(self.flow, ps)
@@ -182,9 +183,10 @@ class _Phase:
         uniq, first, inv = np.unique(bits, return_index=True, return_inverse=True)
         dm = np.array([self.dmin(self.rows.possible(tuple(int(x) for x in S[i])))
                        for i in first])[inv.ravel()]
-        fail = dm <= cs.b + DT
+        fail = np.asarray(dm <= cs.b + DT, dtype=bool)
         lb = dist_lower(self.zetas, cs.pos_c, cs.pos_g, cs.pos_err).min(axis=1)
-        near_t = dist_lower(self.eta[None], cs.pos_c, cs.pos_g, cs.pos_err)[:, 0] <= self.tol_pos
+        near_t = np.asarray(dist_lower(self.eta[None], cs.pos_c, cs.pos_g,
+                                       cs.pos_err)[:, 0] <= self.tol_pos, dtype=bool)
         return fail, lb, near_t
 
     def scan(self, a: float, b: float, acc: _Acc, t_hi0: float, horizon: float) -> None:
@@ -362,11 +364,12 @@ def box_bound(
         return _run(tr, sc, gains, geometry, dwell, rl, rd, enc, horizon, tol_pos, tol_vel,
                     cols)
     except _Undecided as u:
-        return BoxBound(None, u.ub if hasattr(u, "ub") else None, False, 0.0,
+        return BoxBound(None, u.ub, False, 0.0,
                         split_hint=_hint(u.enc, cols), reason=u.reason)
 
 
-def _run(tr, sc: Scenario, gains: Gains, geometry: Geometry, dwell: DwellTimes,  # type: ignore[no-untyped-def]
+def _run(tr: HybridTrajectory, sc: Scenario, gains: Gains, geometry: Geometry,
+         dwell: DwellTimes,
          rules: Rules, reading: Reading | Partition, enc: Enclosure, horizon: float,
          tol_pos: float, tol_vel: float, cols: list[int]) -> BoxBound:
     rows = rows_of(sc, geometry, reading)
@@ -480,5 +483,5 @@ def _run(tr, sc: Scenario, gains: Gains, geometry: Geometry, dwell: DwellTimes, 
                                 reason="horizon reached before the target was certified")
             a = b
     except _Undecided as u:
-        u.ub = acc.ub if math.isfinite(acc.ub) else None  # type: ignore[attr-defined]
+        u.ub = acc.ub if math.isfinite(acc.ub) else None
         raise

@@ -43,6 +43,7 @@ from ..model.params import DwellTimes, Gains, Geometry, Mode, Scenario
 from ..model.partition import Partition
 from ..model.supervisor import Rules, _rules
 from ..sim.exact import simulate
+from ..sim.flow import ModeFlow
 from ..sim.trajectory import HybridTrajectory, Termination
 
 __all__ = ["EventSensitivity", "GrazingError", "RunSensitivity", "sensitivity"]
@@ -93,7 +94,7 @@ class RunSensitivity:
 
     trajectory: HybridTrajectory
     events: tuple[EventSensitivity, ...]
-    _phases: tuple[tuple[float, object, Array, Array, Array], ...]
+    _phases: tuple[tuple[float, ModeFlow, Array, Array, Array], ...]
 
     def state_jacobian(self, t: float) -> Array:
         """``d x(t) / d x_0`` at the fixed time ``t`` (4, 4): ``Phi(t - t_k) X_k - f T_k^T``.
@@ -108,10 +109,10 @@ class RunSensitivity:
         if not (0.0 <= t <= self.trajectory.t_end):
             raise ParameterError(f"t must lie in [0, {self.trajectory.t_end:.6g}] s, got {t!r}")
         t0, flow, c, X, T = next(p for p in reversed(self._phases) if p[0] <= t)
-        k = coefficients(flow, np.array([t - t0]), 3)[0]  # type: ignore[arg-type]
+        k = coefficients(flow, np.array([t - t0]), 3)[0]
         I2 = np.eye(2)
         Phi = np.block([[k[0, 0] * I2, k[0, 1] * I2], [k[1, 0] * I2, k[1, 1] * I2]])
-        e0, v0 = c[:2] - flow.q, c[2:]  # type: ignore[attr-defined]
+        e0, v0 = c[:2] - flow.q, c[2:]
         f = np.concatenate([k[1, 0] * e0 + k[1, 1] * v0, k[2, 0] * e0 + k[2, 1] * v0])
         return Phi @ X - np.outer(f, T)
 
@@ -158,17 +159,21 @@ def sensitivity(
         Bad options (as :func:`~mapof_hybrid.sim.simulate`; ``grazing_tol`` not in
         ``(0, 1)``).
     """
-    from .boxbound import _dwell_table, _flows, _row_at
-    from .events import centre_root, linear_crossing
-    from .zonetable import rows_of
     from .affine import map_state, point_sets
-    from .events import GuardRow
+    from .boxbound import _dwell_table, _flows, _row_at
+    from .events import GuardRow, centre_root, linear_crossing
+    from .zonetable import rows_of
 
     if not (isinstance(grazing_tol, float | int) and 0 < grazing_tol < 1):
         raise ParameterError(f"grazing_tol must be in (0, 1), got {grazing_tol!r}")
     rl, rd = _rules(rules), as_reading(reading)
-    sc = scenario if start_velocity is None else replace(
-        scenario, start_velocity=tuple(float(v) for v in np.asarray(start_velocity).ravel()))
+    if start_velocity is None:
+        sc = scenario
+    else:
+        sv = np.asarray(start_velocity, dtype=float).ravel()
+        if sv.shape != (2,):
+            raise ParameterError(f"start_velocity must be 2 numbers, got {start_velocity!r}")
+        sc = replace(scenario, start_velocity=(float(sv[0]), float(sv[1])))
     tr = simulate(sc, gains, geometry, dwell, reading=rd, rules=rl, horizon=horizon,
                   tol_pos=tol_pos, tol_vel=tol_vel)
     if tr.termination not in (Termination.TARGET_REACHED, Termination.HORIZON):
@@ -181,17 +186,15 @@ def sensitivity(
     obs = int(tr.segments[0].obstacle)
     from_rep, first = False, True
     out: list[EventSensitivity] = []
-    phases: list[tuple[float, object, Array, Array, Array]] = []
+    phases: list[tuple[float, ModeFlow, Array, Array, Array]] = []
     events = list(tr.events)
     for i in range(1, len(events)):
         if events[i].t == events[i - 1].t:
             raise SimulationError(f"two switches at t = {events[i].t!r}: not differentiable")
 
-    def crossing(flow, row_grad, tau_est, label):  # type: ignore[no-untyped-def]
-        nonlocal c, X, T, t
-        tau_c = tau_est
-        if row_grad is not None:
-            tau_c = centre_root(flow, c, row_grad, tau_est)
+    def crossing(flow: ModeFlow, row: GuardRow,
+                 tau_est: float) -> tuple[float, Array, Array, Array]:
+        tau_c = centre_root(flow, c, row, tau_est)
         c1, _, Phi = map_state(flow, tau_c, c, np.zeros((4, 0)))
         ps = point_sets(flow, np.array([tau_c]), c, np.zeros((4, 0)), order=3)
         f = np.concatenate([ps.cen[0, 1], ps.cen[0, 2]])
@@ -224,7 +227,7 @@ def sensitivity(
             k = _row_at(rows, xi_sw, v_sw)
             circle = not rows.is_line[k]
             row = GuardRow(circle, rows.n[k], float(rows.k[k]), rows.c[k], float(rows.r[k]))
-            tau_c, c1, Phi, f = crossing(flow, row, tau_est, rows.labels[k])
+            tau_c, c1, Phi, f = crossing(flow, row, tau_est)
             grad = np.concatenate([2.0 * (c1[:2] - row.c) if circle else row.n, np.zeros(2)])
             try:
                 dtau, X1 = linear_crossing(Phi, X, grad, f, grazing_tol)
@@ -239,7 +242,8 @@ def sensitivity(
     return RunSensitivity(tr, tuple(out), tuple(phases))
 
 
-def _target_time(flow, c, eta, tol_pos, tol_vel, tau_est):  # type: ignore[no-untyped-def]
+def _target_time(flow: ModeFlow, c: Array, eta: Array, tol_pos: float, tol_vel: float,
+                 tau_est: float) -> tuple[float, Array, Array, Array]:
     """Newton on the target quadric along the closed form (mode 1)."""
     from .affine import coefficients, map_state
 

@@ -14,7 +14,6 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from scipy.optimize import brentq
 
 from mapof_hybrid.errors import ParameterError
 from mapof_hybrid.model import paper
