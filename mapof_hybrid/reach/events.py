@@ -179,11 +179,11 @@ def cross(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float) -> Cros
     Hmax = abs(H0) + float(np.abs(Hlin).sum()) + Hq
     if s_c == 0.0:
         return "grazing: zero slope at the centre's crossing"
-    width = 2.0 * Hmax / abs(s_c) + 1e-9
+    width = min(2.0 * Hmax / abs(s_c) + 1e-9, 0.999 * tau_c)
     ok = False
     for _ in range(6):
         lo, hi = tau_c - width, tau_c + width
-        if lo <= 0.0:
+        if lo <= 0.0 or width <= 0.0:
             return "crossing window reaches the phase start"
         cs = cell_sets(flow, point_sets(flow, np.array([lo, hi]), enc.c, G))
         if row.circle:
@@ -200,10 +200,19 @@ def cross(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float) -> Cros
         if sl <= 0.0 <= sh:
             return f"grazing: slope interval [{sl:.3g}, {sh:.3g}] of the guard contains 0"
         smin = min(abs(sl), abs(sh))
+        # the simulator reads the zone 1e-9 s after a crossing and waits (up to 1e-3 s)
+        # for a state that leaves a boundary slowly; demand a normal speed far above that
+        gnorm = 1.0
+        if row.circle:  # |grad g| = 2 |xi - c| <= 2 |corner of the window's box|
+            gnorm = 2.0 * float(np.hypot(*np.maximum(np.abs(plo), np.abs(phi))))
+        if smin < 0.05 * gnorm:
+            return f"grazing: normal speed {smin / gnorm:.3g} m/s at the guard below 0.05 m/s"
         if Hmax / smin < width:
             ok = True
             break
         width = 1.5 * Hmax / smin + 1e-9
+        if width >= tau_c:
+            return "crossing window reaches the phase start"
     if not ok:
         return "crossing window did not converge"
     sgn = 1 if s_c > 0 else -1
