@@ -340,6 +340,14 @@ def box_bound(
         ``lo``/``hi`` not 4 finite numbers, ``lo > hi``, non-positive radius or horizon,
         unknown rules or reading; a box centre the simulator refuses (inside a security
         disk).
+
+    Examples
+    --------
+    >>> from mapof_hybrid.model import paper
+    >>> b = box_bound(paper.SCENARIO_1, paper.GAINS, paper.GEOMETRY, paper.DWELL,
+    ...               (-5.25, 1.75, 0, 0), (-4.75, 2.25, 0, 0), rules="corollary")
+    >>> b.reaches_target, b.clearance_lower_bound > 3.0, b.t_claim
+    (True, True, inf)
     """
     lo_, hi_ = _box4("lo", lo), _box4("hi", hi)
     if np.any(lo_ > hi_):
