@@ -68,7 +68,7 @@ def test_analyze_bad_scenario_file(tmp_path, capsys):
     argv = ["analyze", "--k-eta", "3", "--k-zeta", "20", "--k-d", "4", "--k-g", "2",
             "--scenario", str(bad), "--out", str(tmp_path / "a")]
     assert main(argv) == 2
-    assert "must be a JSON object with 'start', 'target'" in capsys.readouterr().err
+    assert "missing key(s) ['target']" in capsys.readouterr().err
     bad.write_text("{not json")
     assert main(argv) == 2
     assert "cannot read scenario file" in capsys.readouterr().err
