@@ -189,7 +189,7 @@ def test_simulate_batch(args: dict[str, Any]) -> None:
 BOX = st.tuples(st.floats(-5.01, -5.0), st.floats(-4.99, -4.98), st.floats(1.99, 2.0),
                 st.floats(2.0, 2.01))
 # scenario and radius only valid or bad-but-typed here: their junk is in
-# test_known_gaps_elsewhere (safety/certify.py, another branch)
+# test_gaps_found_in_safety
 CERTIFY: Spec = {
     "scenario": (_v(paper.SCENARIO_1), _v(paper.SCENARIO_1)),
     "gains": (_v(paper.GAINS), JUNK), "geometry": (_v(paper.GEOMETRY), JUNK),
@@ -208,8 +208,7 @@ def test_certify_start_set(args: dict[str, Any]) -> None:
     _calls(certify_start_set, **args)
 
 
-# space, seed, radius and workers: their junk is in test_known_gaps_elsewhere
-# (safety/falsify.py, another branch)
+# space, seed, radius and workers: their junk is in test_gaps_found_in_safety
 FALSIFY: Spec = {
     "space": (_v(preset_space("scenario2")), _v(preset_space("scenario2"))),
     "optimizer": (st.sampled_from(["random", "de"]), JUNK),
@@ -328,9 +327,6 @@ _SPACE2 = preset_space("scenario2")
 _BOX1 = (-5.01, -4.99, 1.99, 2.01)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 21 fuzz, code owned by other branches: "
-                   "safety/certify.py and safety/falsify.py do not check these arguments' "
-                   "types at entry (remove this mark when they do)")
 @pytest.mark.parametrize("call", [
     "certify_start_set(None, ...)",  # AttributeError, safety/certify.py:224
     "certify_start_set(radius=None)",  # TypeError, safety/certify.py:226
@@ -340,7 +336,8 @@ _BOX1 = (-5.01, -4.99, 1.99, 2.01)
     "falsify(seed=-1)",  # ValueError from numpy.random.default_rng
     "falsify('de', workers=None)",  # scipy's RuntimeError wrapping the ParameterError
 ])
-def test_known_gaps_elsewhere(call: str) -> None:
+def test_gaps_found_in_safety(call: str) -> None:
+    """Found by the fuzz round in safety/certify.py and safety/falsify.py: now named."""
     G, GE, DW = paper.GAINS, paper.GEOMETRY, paper.DWELL
     fn = {
         "certify_start_set(None, ...)": lambda: certify_start_set(None, G, GE, DW, _BOX1),
@@ -354,7 +351,10 @@ def test_known_gaps_elsewhere(call: str) -> None:
         "falsify('de', workers=None)": lambda: falsify(_SPACE2, optimizer="de", budget=5,
                                                        workers=None),
     }[call]
-    _calls(fn)
+    from mapof_hybrid.errors import ParameterError
+
+    with pytest.raises(ParameterError):
+        fn()
 
 
 def test_fuzz_inputs_named_in_the_issue() -> None:

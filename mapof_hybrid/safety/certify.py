@@ -50,7 +50,7 @@ import numpy as np
 
 from ..errors import MapofError, ParameterError
 from ..model.geometry import Reading
-from ..model.params import DwellTimes, Gains, Geometry, Scenario
+from ..model.params import DwellTimes, Gains, Geometry, Scenario, check_types
 from ..model.supervisor import Rules
 from ..sim.clearance import DEFAULT_RADIUS, trajectory_clearance
 from ..sim.exact import simulate
@@ -247,6 +247,11 @@ def certify_start_set(
         For a malformed box or budget, or a start box whose positions all lie inside one
         security disk (Section II assumes ``||xi0 - zeta|| >= r_m``).
     """
+    check_types(scenario=(scenario, Scenario), gains=(gains, Gains),
+                geometry=(geometry, Geometry), dwell=(dwell, DwellTimes))
+    if isinstance(radius, bool) or not isinstance(radius, int | float | np.integer | np.floating):
+        raise ParameterError(f"radius must be a number, got {type(radius).__name__}: "
+                             f"{radius!r:.80}")
     pb = _box(start_box, "start_box")
     vb = _box(velocity_box, "velocity_box") if velocity_box is not None else (
         scenario.start_velocity[0], scenario.start_velocity[0],

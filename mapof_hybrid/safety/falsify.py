@@ -49,7 +49,7 @@ from numpy.typing import NDArray
 
 from ..errors import ParameterError
 from ..model import paper
-from ..model.params import Scenario
+from ..model.params import Scenario, check_types
 from .evaluate import (
     BatchFn,
     Objective,
@@ -327,6 +327,14 @@ def _best(records: list[Counterexample], keep: int) -> list[Counterexample]:
     return best
 
 
+
+def _number(name: str, value: object) -> float:
+    """A real number argument (bool and strings refused with a named error)."""
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise ParameterError(f"{name} must be a number, got {type(value).__name__}: "
+                             f"{value!r:.80}")
+    return float(value)
+
 def falsify(
     space: SearchSpace,
     *,
@@ -405,9 +413,14 @@ def falsify(
         raise ParameterError(f"budget must be an integer >= 1, got {budget!r}")
     if not isinstance(keep, int) or keep < 1:
         raise ParameterError(f"keep must be an integer >= 1, got {keep!r}")
-    r = float(radius)
+    check_types(space=(space, SearchSpace))
+    r = _number("radius", radius)
     if not (math.isfinite(r) and r >= 0):
         raise ParameterError(f"radius must be finite and >= 0, got {radius!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise ParameterError(f"seed must be an integer >= 0, got {seed!r}")
+    if isinstance(workers, bool) or not isinstance(workers, int | np.integer) or workers < 1:
+        raise ParameterError(f"workers must be an integer >= 1, got {workers!r}")
     if space.dim == 0:
         raise ParameterError(f"search space {space.name!r} has no free coordinate (every "
                              "box is a point): nothing to search")
