@@ -41,6 +41,7 @@ from numpy.typing import NDArray
 
 from ..sim.flow import ModeFlow
 from .affine import ABS, REL, cell_sets, coefficients, map_state, point_sets
+from .result import GrazingError
 
 __all__ = ["Crossing", "Enclosure", "GuardRow", "cross", "expire", "linear_crossing"]
 
@@ -259,8 +260,6 @@ def linear_crossing(Phi: Array, X: Array, grad: Array, f: Array,
         ``|grad . f| <= grazing_tol |grad| |f|``: the crossing is tangential and the
         switch time is not differentiable there (never differentiated through).
     """
-    from .sensitivity import GrazingError
-
     slope = float(grad @ f)
     if abs(slope) <= grazing_tol * float(np.linalg.norm(grad) * np.linalg.norm(f)):
         raise GrazingError(f"grazing event: guard slope {slope:.3g} is tangential "

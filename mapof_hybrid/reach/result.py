@@ -17,9 +17,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..errors import ParameterError
+from ..errors import ParameterError, SimulationError
 
-__all__ = ["BoxBound"]
+__all__ = ["BoxBound", "GrazingError"]
 
 
 @dataclass(frozen=True)
@@ -73,3 +73,8 @@ class BoxBound:
             raise ParameterError(f"split_hint must be 0..3 or None, got {self.split_hint!r}")
         if not (isinstance(self.branches, int) and self.branches >= 1):
             raise ParameterError(f"branches must be an integer >= 1, got {self.branches!r}")
+
+
+class GrazingError(SimulationError):
+    """A switch at which the guard is tangential to the flow: the switch time is not
+    differentiable (and the switching sequence forks) there."""

@@ -45,15 +45,11 @@ from ..model.supervisor import Rules, _rules
 from ..sim.exact import simulate
 from ..sim.flow import ModeFlow
 from ..sim.trajectory import HybridTrajectory, Termination
+from .result import GrazingError
 
 __all__ = ["EventSensitivity", "GrazingError", "RunSensitivity", "sensitivity"]
 
 Array = NDArray[np.float64]
-
-
-class GrazingError(SimulationError):
-    """A switch at which the guard is tangential to the flow: the switch time is not
-    differentiable (and the switching sequence forks) there."""
 
 
 @dataclass(frozen=True)
