@@ -214,12 +214,20 @@ class ResultStore:
         self.close()
 
 
-def _sync(fh: IO[bytes]) -> None:
+def sync_file(fh: IO[bytes]) -> None:
+    """Flush ``fh`` and fsync it: what was written survives a kill or a power cut."""
     fh.flush()
     os.fsync(fh.fileno())
 
 
-def _lock(fh: IO[bytes], path: Path) -> None:
+def lock_file(fh: IO[bytes], path: Path, what: str = "study") -> None:
+    """Exclusive non-blocking lock on an open store (POSIX; elsewhere no lock).
+
+    Raises
+    ------
+    MapofError
+        Another running ``what`` holds ``path``.
+    """
     try:
         import fcntl
     except ImportError:  # pragma: no cover - not POSIX: no lock
@@ -227,5 +235,9 @@ def _lock(fh: IO[bytes], path: Path) -> None:
     try:
         fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
     except OSError:
-        raise MapofError(f"{path} is in use by another running study; wait for it or use "
+        raise MapofError(f"{path} is in use by another running {what}; wait for it or use "
                          "another --out file") from None
+
+
+_sync = sync_file
+_lock = lock_file

@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import IO, Any
 
 from ..errors import MapofError
+from ..runtime.store import lock_file, sync_file
 
 __all__ = ["RegionStore", "fingerprint"]
 
@@ -67,7 +68,7 @@ class RegionStore:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         fh = open(self.path, "a+b")  # noqa: SIM115 - held open until close()
         try:
-            _lock(fh, self.path)
+            lock_file(fh, self.path, "region map")
             fh.seek(0)
             data = fh.read()
             end = data.rfind(b"\n") + 1
@@ -104,7 +105,7 @@ class RegionStore:
                 head = {"mapof_hybrid_region": FORMAT_VERSION, "fingerprint": self.fp,
                         "method": self.method}
                 fh.write((json.dumps(head) + "\n").encode())
-                _sync(fh)
+                sync_file(fh)
         except BaseException:
             fh.close()
             raise
@@ -120,7 +121,7 @@ class RegionStore:
                            for k, r in records)
             self._fh.seek(0, os.SEEK_END)
             self._fh.write(text.encode())
-            _sync(self._fh)
+            sync_file(self._fh)
 
     def close(self) -> None:
         """Release the lock and close the file (idempotent)."""
@@ -133,20 +134,3 @@ class RegionStore:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
-
-
-def _sync(fh: IO[bytes]) -> None:
-    fh.flush()
-    os.fsync(fh.fileno())
-
-
-def _lock(fh: IO[bytes], path: Path) -> None:
-    try:
-        import fcntl
-    except ImportError:  # pragma: no cover - not POSIX: no lock
-        return
-    try:
-        fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except OSError:
-        raise MapofError(f"{path} is in use by another running region map; wait for it or "
-                         "use another --out file") from None
