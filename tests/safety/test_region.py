@@ -185,8 +185,11 @@ def test_bad_box_and_local_leaf():
                        leaf=lambda *a, **k: None)
 
 
-@pytest.mark.skipif(set_method_available(), reason="the set method is installed")
-def test_set_method_missing_is_a_named_error():
+def test_set_method_missing_is_a_named_error(monkeypatch):
+    import mapof_hybrid.reach
+
+    monkeypatch.delattr(mapof_hybrid.reach, "box_bound")  # a build without the engine
+    assert not set_method_available()
     with pytest.raises(MapofError, match="set-based leaf method"):
         certify_leaf(S1, *ARGS, (-5, 2, 0, 0), (-5, 2, 0, 0), rules="corollary")
     with pytest.raises(MapofError, match="--method tube"):

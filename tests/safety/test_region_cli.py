@@ -8,7 +8,6 @@ import pytest
 
 from mapof_hybrid import paper
 from mapof_hybrid.cli import build_parser, main
-from mapof_hybrid.safety.region_leaf import set_method_available
 from mapof_hybrid.sim.clearance import trajectory_clearance
 from mapof_hybrid.sim.exact import simulate
 
@@ -105,6 +104,8 @@ def test_bad_input_is_one_line_exit_2(tmp_path, capsys, extra, match):
     assert match in err and len(err.splitlines()) == 1
 
 
-@pytest.mark.skipif(set_method_available(), reason="the set method is installed")
-def test_default_method_set_missing_is_one_line():
+def test_default_method_set_missing_is_one_line(monkeypatch):
+    import mapof_hybrid.reach
+
+    monkeypatch.delattr(mapof_hybrid.reach, "box_bound")  # a build without the engine
     assert main(["safety", "certify", "--preset", "scenario2", "--quiet"]) == 2
