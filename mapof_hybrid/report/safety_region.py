@@ -28,8 +28,10 @@ __all__ = ["MAX_BOXES", "QUICK_REGION", "region_maps"]
 #: starts at rest violate under the paper's rules (docs/safety.md).
 QUICK_REGION = ((-5.1, 1.9, 0.0, 0.0), (-4.9, 2.1, 0.0, 0.0))
 
-#: Budget of boxes by (method, quick).
-MAX_BOXES = {("set", True): 32, ("set", False): 4000, ("tube", True): 6, ("tube", False): 200}
+#: Budget of boxes by (method, quick). The full form stays a few minutes long on one
+#: core; the finer maps of docs/safety.md come from ``safety certify --preset scenario2
+#: --max-boxes 10000 --workers 2``.
+MAX_BOXES = {("set", True): 32, ("set", False): 1000, ("tube", True): 6, ("tube", False): 200}
 
 RULES = ("corollary", "prompt")
 
@@ -62,7 +64,7 @@ def region_maps(
         say(f"safety: region map under {rules} ({method} method, at most {budget} boxes)")
         m = certify_region(sc, gains, geometry, dwell, lo, hi, rules=rules,
                            radius=paper.MU_MIN, method=method, max_boxes=budget,
-                           samples=2 if quick else 4)
+                           samples=_samples(rules, quick))
         fr = m.area_fractions
         ce = m.counterexample
         rows.append((rules, m.verdict, m.boxes, f"{fr['safe']:.1%}", f"{fr['unsafe']:.1%}",
@@ -89,6 +91,14 @@ def region_maps(
                   "worst violating start: clearance"], rows),
     ])
     return text, data, figs
+
+
+def _samples(rules: str, quick: bool) -> int:
+    """Random exact runs per undecided leaf besides its centre and corners: none under
+    PROMPT in the full form (its runs go to the reference simulator, 20x slower)."""
+    if quick:
+        return 2
+    return 0 if rules == "prompt" else 4
 
 
 def _figure(m: Any, rules: str, method: str) -> Any:
