@@ -40,9 +40,11 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..errors import GeometryError as GeometryError  # noqa: F401 - the 0.2 import path
 from ..errors import ParameterError
 from . import primitives
 from .params import Geometry, as_points, as_real_array
+from .params import as_point as as_point  # noqa: F401 - the 0.2 import path
 from .partition import (
     Boundaries,
     Partition,
