@@ -54,6 +54,7 @@ from ..model.params import DwellTimes, Gains, Geometry, Scenario, check_types
 from ..model.supervisor import Rules
 from ..sim.clearance import DEFAULT_RADIUS, trajectory_clearance
 from ..sim.exact import simulate
+from .evaluate import scenario_record
 from .tube import tube_certificate
 
 __all__ = ["BoxResult", "SafetyCertificate", "StartBox", "certify_start_set"]
@@ -170,11 +171,7 @@ class SafetyCertificate:
         return {
             "verdict": self.verdict,
             "clearance_lower_bound": self.clearance_lower_bound,
-            "counterexample": None if ce is None else {
-                "start": list(ce.start), "start_velocity": list(ce.start_velocity),
-                "target": list(ce.target), "obstacles": [list(o) for o in ce.obstacles],
-                "name": ce.name,
-            },
+            "counterexample": None if ce is None else scenario_record(ce),
             "boxes": self.boxes,
             "radius": self.radius,
             "t_claim": None if math.isinf(self.t_claim) else self.t_claim,

@@ -61,6 +61,7 @@ from ..model.supervisor import Rules, _rules
 from ..reach.result import BoxBound
 from ..runtime.executors import run_tasks
 from .certify import StartBox, inside_security_disk
+from .evaluate import scenario_record
 from .region_leaf import METHODS, certify_leaf, check_box, set_method_available
 from .region_store import RegionStore, fingerprint
 from .region_tasks import box_key, leaf_name, problem_dict, region_task
@@ -170,11 +171,7 @@ class RegionMap:
         return {
             "verdict": self.verdict,
             "clearance_lower_bound": self.clearance_lower_bound,
-            "counterexample": None if ce is None else {
-                "start": list(ce.start), "start_velocity": list(ce.start_velocity),
-                "target": list(ce.target), "obstacles": [list(o) for o in ce.obstacles],
-                "name": ce.name,
-            },
+            "counterexample": None if ce is None else scenario_record(ce),
             "boxes": self.boxes,
             "t_claim": None if math.isinf(self.t_claim) else self.t_claim,
             "area_fractions": dict(self.area_fractions),
