@@ -10,8 +10,8 @@ ratio tube / set of boxes and of time. Each region map is audited against 5000 s
 uniform exact runs (:func:`mapof_hybrid.safety.region_audit.audit_region`): violating
 starts in safe leaves and safe starts in unsafe leaves must both be 0. ``--prompt`` also
 maps the region under the remedy PROMPT. The set method is
-:func:`mapof_hybrid.reach.box_bound`; where it is not installed its rows say so and the
-tube runs alone. ``--quick`` keeps the 0.1 m box and a small region budget only.
+:func:`mapof_hybrid.reach.box_bound`. ``--quick`` keeps the 0.1 m box and a small region
+budget only.
 """
 
 from __future__ import annotations
@@ -23,7 +23,6 @@ import time
 from mapof_hybrid import paper
 from mapof_hybrid.safety.region import certify_region
 from mapof_hybrid.safety.region_audit import audit_region
-from mapof_hybrid.safety.region_leaf import set_method_available
 from mapof_hybrid.safety.space import preset_space
 
 
@@ -51,10 +50,7 @@ def main() -> int:
     p.add_argument("--prompt", action="store_true", help="also the region under PROMPT")
     p.add_argument("--audit", type=int, default=5000, help="exact runs per region audit")
     args = p.parse_args()
-    methods = ["set", "tube"] if set_method_available() else ["tube"]
-    if "set" not in methods:
-        print("set method: mapof_hybrid.reach.box_bound is not installed; timing the tube "
-              "alone (no ratio)")
+    methods = ["set", "tube"]
     load = os.getloadavg()[0]
     print(f"load average {load:.2f}; rules corollary (prompt where named), radius 0.05 m, "
           f"workers {args.workers}")

@@ -42,11 +42,10 @@ def region_maps(
 ) -> tuple[str, dict[str, Any], dict[str, Any]]:
     """Markdown, data and (with ``figures``) figures ``region_map_<rules>`` of the maps."""
     from ..safety.region import certify_region
-    from ..safety.region_leaf import set_method_available
     from ..safety.space import preset_space
 
     say = progress or (lambda _: None)
-    method = "set" if set_method_available() else "tube"
+    method = "set"
     sp = preset_space("scenario2")
     sc = sp.decode([0.5] * sp.dim, name="scenario2")
     if quick:
@@ -83,8 +82,6 @@ def region_maps(
     text = "\n".join([
         f"Region maps (`mapof-hybrid safety certify --preset scenario2`, docs/safety.md "
         f"'Region maps') of {what}, leaf method **{method}**"
-        + ("" if method == "set" else " (the set-based method is not installed here; the "
-           "exact tube decides few boxes of this size, so most of the area stays unknown)")
         + f", at most {budget} boxes, radius {paper.MU_MIN:g} m:",
         "",
         md_table(["rules", "verdict", "boxes", "safe", "unsafe", "mixed", "unknown",

@@ -62,7 +62,7 @@ from ..reach.result import BoxBound
 from ..runtime.executors import run_tasks
 from .certify import StartBox, inside_security_disk
 from .evaluate import scenario_record
-from .region_leaf import METHODS, certify_leaf, check_box, set_method_available
+from .region_leaf import METHODS, certify_leaf, check_box
 from .region_store import RegionStore, fingerprint
 from .region_tasks import box_key, leaf_name, problem_dict, region_task
 
@@ -338,8 +338,7 @@ def certify_region(
     ParameterError
         Malformed region, radius, horizon, budget, width, samples or method.
     MapofError
-        ``method="set"`` where the set-based engine is not available; a ``store`` of
-        another problem.
+        A ``store`` of another problem.
     """
     a, b = check_box(lo, hi)
     region = (a, b)
@@ -372,8 +371,6 @@ def certify_region(
     if lname is None:
         if method not in METHODS:
             raise ParameterError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
-        if method == "set" and not set_method_available():
-            certify_leaf(scenario, gains, geometry, dwell, a, b, rules=rl, method="set")
     prob = problem_dict(scenario, gains, geometry, dwell, rules=rl, reading=rd, radius=r,
                         horizon=hz, method=method, leaf=lname, samples=samples)
     path = Path(store) if store is not None else None

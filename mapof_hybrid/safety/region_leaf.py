@@ -4,9 +4,7 @@ Two methods decide a leaf, behind one dispatch (:func:`certify_leaf`):
 
 ``"set"``
     the set-based engine :func:`mapof_hybrid.reach.box_bound` (affine forms carried
-    event by event; imported only when asked for, so this module works where that
-    engine is not installed: a ``"set"`` call then raises a named
-    :class:`~mapof_hybrid.errors.MapofError`).
+    event by event).
 ``"tube"``
     the exact tube of :func:`mapof_hybrid.safety.tube.tube_certificate`: the box
     centre's exact run (:func:`mapof_hybrid.sim.exact.simulate`) plus a sound bound on
@@ -31,6 +29,7 @@ from collections.abc import Sequence
 from dataclasses import replace
 from typing import Any
 
+from .. import reach
 from ..errors import MapofError, ParameterError
 from ..model.geometry import Reading
 from ..model.params import DwellTimes, Gains, Geometry, Scenario
@@ -38,7 +37,7 @@ from ..model.supervisor import Rules
 from ..reach.result import BoxBound
 from ..sim.exact import simulate
 
-__all__ = ["METHODS", "certify_leaf", "set_method_available", "tube_leaf"]
+__all__ = ["METHODS", "certify_leaf", "tube_leaf"]
 
 #: Leaf methods accepted by :func:`certify_leaf`.
 METHODS = ("set", "tube")
@@ -64,15 +63,6 @@ def check_box(lo: Sequence[float], hi: Sequence[float]) -> tuple[Box4, Box4]:
         if a[i] > b[i]:
             raise ParameterError(f"box side {name}: lo {a[i]!r} exceeds hi {b[i]!r}")
     return a, b
-
-
-def set_method_available() -> bool:
-    """Whether the set-based leaf method :func:`mapof_hybrid.reach.box_bound` exists."""
-    try:
-        from ..reach import box_bound  # type: ignore[attr-defined,unused-ignore]  # noqa: F401
-    except ImportError:
-        return False
-    return True
 
 
 def tube_leaf(
@@ -142,21 +132,13 @@ def certify_leaf(
     ------
     ParameterError
         Unknown method, malformed box.
-    MapofError
-        ``method="set"`` where :func:`mapof_hybrid.reach.box_bound` is not available.
     """
     a, b = check_box(lo, hi)
     if method == "tube":
         return tube_leaf(scenario, gains, geometry, dwell, a, b, rules=rules, radius=radius,
                          horizon=horizon, reading=reading)
     if method == "set":
-        try:
-            from ..reach import box_bound  # type: ignore[attr-defined,unused-ignore]
-        except ImportError:
-            raise MapofError("the set-based leaf method (mapof_hybrid.reach.box_bound) is not "
-                             "available in this version; use method 'tube' "
-                             "(--method tube)") from None
-        out: Any = box_bound(scenario, gains, geometry, dwell, a, b, rules=rules,
+        out: Any = reach.box_bound(scenario, gains, geometry, dwell, a, b, rules=rules,
                              radius=radius, horizon=horizon, reading=reading)
         if not isinstance(out, BoxBound):
             raise MapofError(f"reach.box_bound returned {type(out).__name__}, not a BoxBound")

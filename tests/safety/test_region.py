@@ -20,7 +20,6 @@ from mapof_hybrid import paper
 from mapof_hybrid.errors import MapofError, ParameterError
 from mapof_hybrid.reach import BoxBound
 from mapof_hybrid.safety.region import Label, certify_leaf, certify_region, label_of
-from mapof_hybrid.safety.region_leaf import set_method_available
 from mapof_hybrid.sim.batch import simulate_batch
 from mapof_hybrid.sim.clearance import trajectory_clearance
 from mapof_hybrid.sim.exact import simulate
@@ -183,17 +182,6 @@ def test_bad_box_and_local_leaf():
     with pytest.raises(ParameterError, match="top-level"):
         certify_region(S1, *ARGS, (0, 0, 0, 0), (1, 1, 0, 0), rules="corollary",
                        leaf=lambda *a, **k: None)
-
-
-def test_set_method_missing_is_a_named_error(monkeypatch):
-    import mapof_hybrid.reach
-
-    monkeypatch.delattr(mapof_hybrid.reach, "box_bound")  # a build without the engine
-    assert not set_method_available()
-    with pytest.raises(MapofError, match="set-based leaf method"):
-        certify_leaf(S1, *ARGS, (-5, 2, 0, 0), (-5, 2, 0, 0), rules="corollary")
-    with pytest.raises(MapofError, match="--method tube"):
-        certify_region(S1, *ARGS, (-5, 2, 0, 0), (-5, 2, 0, 0), rules="corollary")
 
 
 # --------------------------------------------------------------- the tube, real boxes

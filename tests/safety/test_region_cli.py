@@ -104,8 +104,3 @@ def test_bad_input_is_one_line_exit_2(tmp_path, capsys, extra, match):
     assert match in err and len(err.splitlines()) == 1
 
 
-def test_default_method_set_missing_is_one_line(monkeypatch):
-    import mapof_hybrid.reach
-
-    monkeypatch.delattr(mapof_hybrid.reach, "box_bound")  # a build without the engine
-    assert main(["safety", "certify", "--preset", "scenario2", "--quiet"]) == 2

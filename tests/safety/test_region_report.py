@@ -13,7 +13,6 @@ from mapof_hybrid import paper  # noqa: E402
 from mapof_hybrid.report.region_plots import plot_region_map  # noqa: E402
 from mapof_hybrid.report.safety_region import QUICK_REGION, region_maps  # noqa: E402
 from mapof_hybrid.safety.region import Label, RegionMap  # noqa: E402
-from mapof_hybrid.safety.region_leaf import set_method_available  # noqa: E402
 from mapof_hybrid.sim.clearance import trajectory_clearance  # noqa: E402
 from mapof_hybrid.sim.exact import simulate  # noqa: E402
 
@@ -21,7 +20,7 @@ from mapof_hybrid.sim.exact import simulate  # noqa: E402
 def test_quick_region_maps_name_their_method_and_replay():
     text, data, figs = region_maps(paper.GAINS, paper.GEOMETRY, paper.DWELL, quick=True,
                                    figures=True)
-    method = "set" if set_method_available() else "tube"
+    method = "set"
     assert data["method"] == method and f"leaf method **{method}**" in text
     assert set(data["maps"]) == {"corollary", "prompt"}
     assert data["region"] == {"lo": list(QUICK_REGION[0]), "hi": list(QUICK_REGION[1])}
