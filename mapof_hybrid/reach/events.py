@@ -40,12 +40,17 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..sim.flow import ModeFlow
-from .affine import ABS, REL, cell_sets, coefficients, map_state, point_sets
+from .affine import ABS, REL, CellSets, cell_sets, coefficients, map_state, point_sets
 from .result import GrazingError
 
 __all__ = ["Crossing", "Enclosure", "GuardRow", "cross", "expire", "linear_crossing"]
 
 Array = NDArray[np.float64]
+
+#: Early-side pad of a crossing window, s (:func:`cross`).
+PAD = 1e-3
+#: Sub-steps of a crossing window over which the guard's slope is bounded.
+SUB = 16
 
 
 @dataclass(frozen=True)
@@ -147,6 +152,39 @@ def _imul(a: tuple[float, float], b: tuple[float, float]) -> tuple[float, float]
     return min(p), max(p)
 
 
+def slope_range(row: GuardRow, cs: CellSets) -> tuple[float, float]:
+    """Range of ``d g / dt`` over every start and every step of ``cs`` (sound).
+
+    A line: ``n . xi'``, exact over each velocity zonotope. A circle: ``2 (xi - c) . xi'``
+    with position and velocity zonotopes sharing their factors ``u``:
+    ``2 [w_c . v_c + (G_p^T v_c + G_v^T w_c) . u + u^T G_p^T G_v u]`` plus the two
+    chord errors, the quadratic term bounded entrywise (its diagonal by sign), so the
+    correlation of position and velocity within the set is kept (a product of their
+    interval hulls is far wider along a window the set moves through).
+    """
+    if not row.circle:
+        mid = cs.vel_c @ row.n
+        rr = np.abs(np.einsum("k,nkg->ng", row.n, cs.vel_g)).sum(-1) + cs.vel_err
+        lo, hi = mid - rr, mid + rr
+    else:
+        w, v = cs.pos_c - row.c, cs.vel_c
+        Gp, Gv = cs.pos_g, cs.vel_g
+        mid = (w * v).sum(-1)
+        lin = np.abs(np.einsum("nk,nkg->ng", v, Gp) + np.einsum("nk,nkg->ng", w, Gv)).sum(-1)
+        M = np.einsum("nki,nkj->nij", Gp, Gv)
+        Ms = 0.5 * (M + np.swapaxes(M, 1, 2))
+        dg = np.einsum("nii->ni", Ms)
+        off = np.abs(Ms).sum((1, 2)) - np.abs(dg).sum(-1)
+        q_lo = np.minimum(dg, 0.0).sum(-1) - off
+        q_hi = np.maximum(dg, 0.0).sum(-1) + off
+        wmax = np.hypot(w[:, 0], w[:, 1]) + np.hypot(Gp[:, 0], Gp[:, 1]).sum(-1)
+        vmax = np.hypot(v[:, 0], v[:, 1]) + np.hypot(Gv[:, 0], Gv[:, 1]).sum(-1)
+        e = wmax * cs.vel_err + vmax * cs.pos_err + cs.pos_err * cs.vel_err
+        lo = 2.0 * (mid - lin + q_lo - e)
+        hi = 2.0 * (mid + lin + q_hi + e)
+    return float(lo.min()), float(hi.max())
+
+
 def cross(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float) -> Crossing | str:
     """Carry ``enc`` through the first crossing of ``row`` near elapsed time ``tau_est``.
 
@@ -187,16 +225,9 @@ def cross(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float) -> Cros
         if lo <= 0.0 or width <= 0.0:
             return "crossing window reaches the phase start"
         cs = cell_sets(flow, point_sets(flow, np.array([lo, hi]), enc.c, G))
-        if row.circle:
-            plo, phi = _box(cs.pos_c[0] - row.c, cs.pos_g[0], cs.pos_err[0])
-            vlo, vhi = _box(cs.vel_c[0], cs.vel_g[0], cs.vel_err[0])
-            ix = _imul((plo[0], phi[0]), (vlo[0], vhi[0]))
-            iy = _imul((plo[1], phi[1]), (vlo[1], vhi[1]))
-            sl, sh = 2.0 * (ix[0] + iy[0]), 2.0 * (ix[1] + iy[1])
-        else:
-            mid = float(row.n @ cs.vel_c[0])
-            rr = float(np.abs(row.n @ cs.vel_g[0]).sum() + cs.vel_err[0])
-            sl, sh = mid - rr, mid + rr
+        plo, phi = _box(cs.pos_c[0] - row.c, cs.pos_g[0], cs.pos_err[0])
+        sub = cell_sets(flow, point_sets(flow, np.linspace(lo, hi, SUB + 1), enc.c, G))
+        sl, sh = slope_range(row, sub)
         sl, sh = sl - REL * abs(sl) - ABS * 1e-3, sh + REL * abs(sh) + ABS * 1e-3
         if sl <= 0.0 <= sh:
             return f"grazing: slope interval [{sl:.3g}, {sh:.3g}] of the guard contains 0"
@@ -234,9 +265,13 @@ def cross(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float) -> Cros
     rad1 = np.abs(XG[:, m:]).sum(1) + rt * np.abs(f_c) + span * df
     rad1 = rad1 + REL * (np.abs(c1) + np.abs(X1).sum(1) + rad1) + 1e-12
     nxt = Enclosure(c1, X1, rad1, enc.t + tau_c, enc.T + T, enc.rt + rt)
-    # a window of at least 1e-6 s: the steps before it then end provably off the guard
+    # the window holds every start's crossing; on its early side it is padded by
+    # ``PAD`` s, so that the last time step before it (refined down to ~3e-4 s) ends a
+    # step's travel off the guard even for the earliest crosser (without the pad, a box
+    # a centimetre wide has no slack there and is never decided)
     wide = max(span, 1e-6)
-    return Crossing(nxt, tau_c, tau_c - wide, tau_c + wide, sgn)
+    pad = min(PAD, 0.5 * max(tau_c - wide, 0.0))
+    return Crossing(nxt, tau_c, tau_c - wide - pad, tau_c + wide, sgn)
 
 
 def linear_crossing(Phi: Array, X: Array, grad: Array, f: Array,

@@ -154,3 +154,24 @@ def test_bad_input_raises_parameter_error(kw, match):
     args.update(kw)
     with pytest.raises(ParameterError, match=match):
         box_bound(paper.SCENARIO_1, *P, **args)
+
+
+def test_centimetre_boxes_are_decided_and_sound():
+    """A box a centimetre wide crosses each guard within a window of a few tenths of a
+    millisecond; the step before the window must still end off the guard for its
+    earliest crosser (the window's early pad). Without the pad 77 % of such boxes of the
+    Scenario 2 region were undecided (at elapsed times right before their first switch);
+    now the undecided ones are the grazing entries into r_m."""
+    rng = np.random.default_rng(5)
+    decided = 0
+    for c in rng.uniform([-7, -7], [-3, 9], (12, 2)):
+        lo, hi = (c[0] - 0.005, c[1] - 0.005, 0, 0), (c[0] + 0.005, c[1] + 0.005, 0, 0)
+        b = box_bound(paper.SCENARIO_2, *P, lo, hi, rules="corollary")
+        _assert_sound(b, _sample(paper.SCENARIO_2, lo, hi, "corollary", 6, rng))
+        decided += b.clearance_lower_bound is not None
+    assert decided >= 10
+    # the box that showed it: first switch (1 -> 3) at t = 0.6673 s
+    c = (-3.7799883050184793, 5.9270526357839)
+    b = box_bound(paper.SCENARIO_2, *P, (c[0] - 0.005, c[1] - 0.005, 0, 0),
+                  (c[0] + 0.005, c[1] + 0.005, 0, 0), rules="corollary")
+    assert b.reaches_target and b.clearance_lower_bound > 2.0
