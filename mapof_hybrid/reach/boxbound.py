@@ -1,6 +1,7 @@
 """Set-based bound on the clearance of every start of a box: :func:`box_bound`.
 
-The box centre's exact run (:func:`mapof_hybrid.sim.simulate`) gives the switching
+The box centre's exact run (:func:`mapof_hybrid.sim.simulate_batch`, the numba copy of
+:func:`mapof_hybrid.sim.simulate`) gives the switching
 sequence to follow. Every start of the box is enclosed, phase by phase, as an affine form
 at its own switch time (:mod:`mapof_hybrid.reach.events`). Within a phase (mode ``p``,
 clock started at the phase start) the states at any fixed elapsed time are an exact
@@ -39,6 +40,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -48,7 +50,7 @@ from ..model.geometry import Reading, as_reading
 from ..model.params import DwellTimes, Gains, Geometry, Mode, Scenario
 from ..model.partition import Partition
 from ..model.supervisor import Rules, SupervisorState, _rules, required_dwell
-from ..sim.exact import simulate
+from ..sim.batch import simulate_batch
 from ..sim.flow import ModeFlow, mode_flow
 from ..sim.trajectory import HybridTrajectory, Termination
 from .affine import REL, CellSets, cell_sets, dist_lower, dist_upper, line_range, point_sets
@@ -365,8 +367,11 @@ def box_bound(
     rad0 = REL * np.abs(centre) + 1e-12
     sc = replace(scenario, start=(float(centre[0]), float(centre[1])),
                  start_velocity=(float(centre[2]), float(centre[3])))
-    tr = simulate(sc, gains, geometry, dwell, reading=rd, rules=rl, horizon=horizon,
-                  tol_pos=tol_pos, tol_vel=tol_vel)
+    # the centre's run only proposes the sequence (every event is re-derived and checked
+    # for the whole box below), so the batch engine's copy of the reference serves
+    tr = cast(HybridTrajectory, simulate_batch(
+        [sc], gains, geometry, dwell, full=True, reading=rd, rules=rl, horizon=horizon,
+        tol_pos=tol_pos, tol_vel=tol_vel)[0].trajectory)
     enc = Enclosure(centre, X0, rad0, 0.0, np.zeros(len(cols)), 0.0)
     try:
         return _run(tr, sc, gains, geometry, dwell, rl, rd, enc, horizon, tol_pos, tol_vel,

@@ -91,11 +91,9 @@ def region_maps(
 
 
 def _samples(rules: str, quick: bool) -> int:
-    """Random exact runs per undecided leaf besides its centre and corners: none under
-    PROMPT in the full form (its runs go to the reference simulator, 20x slower)."""
-    if quick:
-        return 2
-    return 0 if rules == "prompt" else 4
+    """Random exact runs per undecided leaf besides its centre and corners (every rule
+    set runs on the batch kernel)."""
+    return 2 if quick else 4
 
 
 def _figure(m: Any, rules: str, method: str) -> Any:

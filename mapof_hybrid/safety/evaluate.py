@@ -215,11 +215,9 @@ def batch_backend(settings: SimSettings) -> BatchFn | None:
     """``simulate_batch`` if :mod:`mapof_hybrid.sim.batch` is installed and can run
     ``settings``, else None (then the reference loop runs).
 
-    The batch kernel codes the THEOREM and COROLLARY rules only, so the PROMPT rule of
-    the remedy study always runs on the reference simulator.
+    The batch kernel codes all three rule sets (THEOREM, COROLLARY and the PROMPT
+    remedy), so every setting runs there.
     """
-    if settings.rules is Rules.PROMPT:
-        return None
     try:
         from ..sim.batch import simulate_batch  # type: ignore[import-not-found,unused-ignore]
     except ImportError:

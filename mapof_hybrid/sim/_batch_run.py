@@ -59,7 +59,7 @@ TARGET_AT_START, TARGET, HORIZON, ZENO, SWITCH_LIMIT, FALLBACK = 0, 1, 2, 3, 4, 
 #: reading codes
 CORRECTED, LITERAL, MINIMAL = 0, 1, 2
 #: rule codes
-COROLLARY, THEOREM = 0, 1
+COROLLARY, THEOREM, PROMPT = 0, 1, 2
 
 _TIME_TOL = 1e-12
 _RES_ULPS = 1024.0  # flow.RESOLUTION_ULPS
@@ -235,8 +235,10 @@ def _earliest(mode: int, t_sw: float, from_rep: bool, tgt: int, T1: float, T2: f
               rules: int) -> float:
     if mode == 4:
         req = 0.0
+    elif rules == PROMPT and mode == 1:
+        req = 0.0
     elif tgt == 4:
-        req = 0.0 if rules == COROLLARY else T1
+        req = T1 if rules == THEOREM else 0.0
     else:
         req = T2 if from_rep else T1
     return t_sw + req

@@ -67,6 +67,8 @@ __all__ = ["BatchResult", "simulate_batch"]
 #: (the defaults of :func:`mapof_hybrid.sim.flow.first_crossing`, used by the reference).
 _H0, _H_MIN, _XTOL = 0.02, 1e-12, 1e-13
 _MAX_CROSSINGS = 100_000
+#: rule codes of the kernel (``_batch_run.COROLLARY, THEOREM, PROMPT``)
+_RULE_CODE = {Rules.COROLLARY: 0, Rules.THEOREM: 1, Rules.PROMPT: 2}
 _TERM = {0: Termination.TARGET_REACHED, 1: Termination.TARGET_REACHED, 2: Termination.HORIZON,
          3: Termination.ZENO, 4: Termination.SWITCH_LIMIT}
 _MODES = (None, *Mode)
@@ -268,8 +270,8 @@ def simulate_batch(
                 peek=peek, rtol=rtol)
     if n == 0:
         return []
-    # solve_ivp, a Partition, or the PROMPT rule (the kernel codes THEOREM/COROLLARY only)
-    if method != "exact" or not isinstance(rd, Reading) or rl is Rules.PROMPT:
+    # solve_ivp or a Partition: the reference
+    if method != "exact" or not isinstance(rd, Reading):
         return [_from_reference(simulate(sc, g, geometry, d, **opts), full)  # type: ignore[arg-type]
                 for sc, g, d in zip(scs, gl, dl, strict=True)]
     from ._batch_run import FALLBACK, run_batch
@@ -286,7 +288,7 @@ def simulate_batch(
     code = {Reading.CORRECTED: 0, Reading.LITERAL: 1, Reading.MINIMAL: 2}[rd]
     (status, _why, t_end, ncross, init, ev_off, evbuf, zc_off, zcbuf, clear) = run_batch(
         xi0, v0, eta, obs_off, zetas, G, D, geometry.r_m, geometry.r_d, geometry.goal_offset,
-        code, 0 if rl is Rules.COROLLARY else 1, horizon, tol_pos, tol_vel,
+        code, _RULE_CODE[rl], horizon, tol_pos, tol_vel,
         bool(dwell_from_start), int(zeno_switches), zeno_window, int(max_switches), peek,
         _MAX_CROSSINGS, bool(full), _H0, _H_MIN, _XTOL)
     out: list[BatchResult] = []

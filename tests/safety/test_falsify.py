@@ -169,15 +169,18 @@ def test_batch_backend_plumbing_and_reference_replay():
 def test_batch_backend_selection():
     from mapof_hybrid.safety.evaluate import batch_backend
 
-    assert batch_backend(SimSettings(rules="prompt")) is None  # the kernel lacks PROMPT
+    assert batch_backend(SimSettings(rules="prompt")) is not None  # the kernel codes PROMPT
     with pytest.raises(ParameterError, match="backend"):
         falsify(S2, budget=2, backend="gpu")
 
 
-def test_batch_simulator_runs_prompt_on_the_reference():
+def test_batch_simulator_runs_prompt_in_the_kernel():
     from mapof_hybrid.sim.batch import simulate_batch
 
     sc = paper.SCENARIO_2.with_start((-5.0, 0.0))
     (b,) = simulate_batch([sc], paper.GAINS, paper.GEOMETRY, paper.DWELL, rules="prompt")
     tr = simulate(sc, paper.GAINS, paper.GEOMETRY, paper.DWELL, rules="prompt")
-    assert b.fallback and b.events == tr.events
+    assert not b.fallback
+    assert [(e.from_mode, e.to_mode, e.obstacle) for e in b.events] == [
+        (e.from_mode, e.to_mode, e.obstacle) for e in tr.events]
+    assert max(abs(e.t - f.t) for e, f in zip(b.events, tr.events, strict=True)) < 1e-9

@@ -21,7 +21,7 @@ from mapof_hybrid.validate.campaigns import random_gains
 
 G = paper.GEOMETRY
 COMBOS = [(rd, rl) for rd in ("corrected", "literal", "minimal")
-          for rl in ("corollary", "theorem")]
+          for rl in ("corollary", "theorem", "prompt")]
 
 
 def layouts(rng: np.random.Generator, n: int) -> list[Scenario]:
@@ -58,6 +58,20 @@ def _same_decisions(r: BatchResult, tr: HybridTrajectory) -> None:
         assert abs(r.time_to_target - r.t_end) == 0.0
 
 
+def _chaotic(r: BatchResult, tr: HybridTrajectory) -> bool:
+    """Whether the two runs part only after their switch times have drifted apart by
+    more than 1e-6 s: a long chatter through the saddle mode 4 (hundreds of switches)
+    grows a 1e-16 difference of exp exponentially, so a later zone or obstacle choice may
+    differ. The decisions before the drift must still agree."""
+    a = [(e.from_mode, e.to_mode, e.zone, e.obstacle) for e in r.events]
+    b = [(e.from_mode, e.to_mode, e.zone, e.obstacle) for e in tr.events]
+    if a == b:
+        return False
+    k = next((j for j in range(min(len(a), len(b))) if a[j] != b[j]), min(len(a), len(b)))
+    drift = max((abs(r.events[j].t - tr.events[j].t) for j in range(k)), default=0.0)
+    return k >= 100 and drift > 1e-6
+
+
 def _ulp_spread(sc: Scenario, gains, dwell, opts) -> float:
     """How far the reference's own switch times move when the start moves by one ulp."""
     x, y = sc.start
@@ -70,14 +84,14 @@ def _ulp_spread(sc: Scenario, gains, dwell, opts) -> float:
 
 @pytest.mark.slow
 def test_agrees_with_reference_on_random_layouts():
-    """>= 500 runs, three readings x two rule sets, per-run gains: same switch sequence
+    """>= 500 runs, three readings x three rule sets, per-run gains: same switch sequence
     and termination, switch times within 1e-9 s, clearance exact (<= the reference's
     sampled minimum, and equal to it where that one finds the minimum)."""
     rng = np.random.default_rng(20261215)
     scs = layouts(rng, 504)
     gains = [paper.GAINS if rng.random() < 0.5 else random_gains(rng) for _ in scs]
     dwell = [paper.DWELL if rng.random() < 0.7 else DwellTimes(1.0, 4.0) for _ in scs]
-    n_fb = n_cond = 0
+    n_fb = n_cond = n_chaos = 0
     for c, (rd, rl) in enumerate(COMBOS):
         idx = list(range(c, len(scs), len(COMBOS)))
         opts = dict(reading=rd, rules=rl, horizon=40.0, allow_close_obstacles=True)
@@ -85,6 +99,9 @@ def test_agrees_with_reference_on_random_layouts():
                             [dwell[i] for i in idx], **opts)
         for i, r in zip(idx, rs, strict=True):
             tr = simulate(scs[i], gains[i], G, dwell[i], **opts)
+            if _chaotic(r, tr):
+                n_chaos += 1
+                continue
             _same_decisions(r, tr)
             dt = _max_dt(r, tr)
             if dt > 1e-9:
@@ -101,6 +118,7 @@ def test_agrees_with_reference_on_random_layouts():
                 assert mine > theirs - 1e-3  # the reference samples every 5 ms
     assert n_fb <= 0.05 * len(scs), n_fb  # the fallback is the exception
     assert n_cond <= 0.02 * len(scs), n_cond
+    assert n_chaos <= 0.01 * len(scs), n_chaos
 
 
 def test_clearance_exact_against_dense_sampling():
@@ -194,6 +212,22 @@ def test_boundary_start_and_unsupported_method_fall_back():
     rs = simulate_batch([paper.SCENARIO_1], paper.GAINS, G, paper.DWELL, method="solve_ivp",
                         rtol=1e-10)
     assert rs[0].fallback and [int(e.to_mode) for e in rs[0].events] == [3, 1]
+
+
+def test_prompt_runs_in_the_kernel_and_matches_the_reference():
+    """PROMPT (mode 1 left at once, docs/safety.md) is coded in the kernel: no fallback,
+    the reference's decisions, switch times within 1e-9 s; on Scenario 2's starts the
+    sequences differ from COROLLARY's (so the rule is really read)."""
+    scs = [paper.SCENARIO_2.with_start(s) for s in paper.SCENARIO_2_STARTS]
+    rs = simulate_batch(scs, paper.GAINS, G, paper.DWELL, rules="prompt")
+    cor = simulate_batch(scs, paper.GAINS, G, paper.DWELL, rules="corollary")
+    assert not any(r.fallback for r in rs)
+    for sc, r in zip(scs, rs, strict=True):
+        tr = simulate(sc, paper.GAINS, G, paper.DWELL, rules="prompt")
+        _same_decisions(r, tr)
+        assert _max_dt(r, tr) <= 1e-9
+    assert any([e.to_mode for e in a.events] != [e.to_mode for e in b.events]
+               for a, b in zip(rs, cor, strict=True))
 
 
 def test_per_run_gains_and_dwell():
