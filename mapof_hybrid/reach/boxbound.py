@@ -54,6 +54,7 @@ from ..sim.batch import simulate_batch
 from ..sim.flow import ModeFlow, mode_flow
 from ..sim.trajectory import HybridTrajectory, Termination
 from .affine import REL, CellSets, cell_sets, dist_lower, dist_upper, line_range, point_sets
+from .band import cross_band
 from .events import Enclosure, GuardRow, cross, expire
 from .result import BoxBound
 from .zonetable import ALL, Rows, rows_of
@@ -438,6 +439,9 @@ def _run(tr: HybridTrajectory, sc: Scenario, gains: Gains, geometry: Geometry,
                 xi_sw, v_sw = (a[0] for a in seg.state(np.array([ev.t])))
                 k = _row_at(rows, xi_sw, v_sw)
                 res = cross(flow, enc, _guard(rows, k), tau_est)
+                if isinstance(res, str):  # certify the roots start by start instead
+                    alt = cross_band(flow, enc, _guard(rows, k), tau_est)
+                    res = alt if not isinstance(alt, str) else f"{res}; {alt}"
                 if isinstance(res, str):
                     raise _Undecided(f"switch at t = {ev.t:.4g} s: {res}", enc)
                 ph.scan(0.0, res.tau_lo, acc, t_hi0, horizon)

@@ -43,7 +43,8 @@ from ..sim.flow import ModeFlow
 from .affine import ABS, REL, CellSets, cell_sets, coefficients, map_state, point_sets
 from .result import GrazingError
 
-__all__ = ["Crossing", "Enclosure", "GuardRow", "cross", "expire", "linear_crossing"]
+__all__ = ["Crossing", "Enclosure", "GuardRow", "cross", "expire", "linear_crossing",
+           "slope_range", "switch_state"]
 
 Array = NDArray[np.float64]
 
@@ -199,7 +200,7 @@ def cross(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float) -> Cros
         return f"centre crossing not found near tau = {tau_est:.6g} s"
     ps = point_sets(flow, np.array([tau_c]), enc.c, G, order=3)
     p, Gp = ps.cen[0, 0] + flow.q, ps.gen[0, 0]
-    v, a = ps.cen[0, 1], ps.cen[0, 2]
+    v = ps.cen[0, 1]
     if row.circle:
         w = p - row.c
         H0 = float(w @ w - row.r * row.r)
@@ -251,6 +252,20 @@ def cross(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float) -> Cros
     dev = max(abs(1.0 / sl - 1.0 / s_c), abs(1.0 / sh - 1.0 / s_c))
     rt = (abs(H0) + float(np.abs(Hlin[m:]).sum()) + Hq) / abs(s_c) + Hmax * dev
     rt = rt * (1.0 + REL) + 1e-13 * max(1.0, tau_c)
+    return switch_state(flow, enc, row, tau_c, rt, cs, sgn)
+
+
+def switch_state(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_c: float, rt: float,
+                 cs: CellSets, sgn: int) -> Crossing:
+    """The :class:`Crossing` once every start's root is ``tau_c + T u`` within ``rt``.
+
+    ``T`` is the first-order map (:func:`linear_crossing`); ``cs`` (one cell) encloses
+    every start over a window holding every root; ``sgn`` the sign of the slope there.
+    """
+    m = enc.m
+    G = enc.generators()
+    ps = point_sets(flow, np.array([tau_c]), enc.c, G, order=3)
+    p, v, a = ps.cen[0, 0] + flow.q, ps.cen[0, 1], ps.cen[0, 2]
     # the state at the switch: phi(tau_c, x) + (tau - tau_c) fbar
     c1, XG, Phi = map_state(flow, tau_c, enc.c, G)
     f_c = np.concatenate([v, a])
@@ -262,7 +277,17 @@ def cross(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float) -> Cros
     grad = np.concatenate([2.0 * (p - row.c) if row.circle else row.n, np.zeros(2)])
     T, X1 = linear_crossing(Phi, enc.X, grad, f_c, grazing_tol=0.0)
     span = float(np.abs(T).sum() + rt)
-    rad1 = np.abs(XG[:, m:]).sum(1) + rt * np.abs(f_c) + span * df
+    # the same term to second order: fbar - f_c = A (x(tau_c, u) - c1) + (fbar - f(x(tau_c,
+    # u))), the first bounded by the rows of A XG (f is affine), the second by the
+    # start's own travel: |tau - tau_c| / 2 max |A f| over the window (A f is the
+    # acceleration and the jerk, jerk = -k_d acc - s vel)
+    AXG = np.vstack([XG[2:], -flow.s * XG[:2] - flow.k_d * XG[2:]])
+    vmax = float(np.hypot(*cs.vel_c[0]) + np.hypot(*cs.vel_g[0]).sum() + cs.vel_err[0])
+    amax = float(np.hypot(*cs.acc_c[0]) + np.hypot(*cs.acc_g[0]).sum() + cs.acc_err[0])
+    jmax = flow.k_d * amax + abs(flow.s) * vmax
+    df2 = np.abs(AXG).sum(1) + 0.5 * span * np.array([amax, amax, jmax, jmax])
+    rad1 = (np.abs(XG[:, m:]).sum(1) + rt * np.abs(f_c)
+            + span * np.minimum(df, df2 * (1.0 + REL)))
     rad1 = rad1 + REL * (np.abs(c1) + np.abs(X1).sum(1) + rad1) + 1e-12
     nxt = Enclosure(c1, X1, rad1, enc.t + tau_c, enc.T + T, enc.rt + rt)
     # the window holds every start's crossing; on its early side it is padded by
