@@ -32,9 +32,9 @@ worst violating start is the counterexample, a replayable
 its free sides (area at rest).
 
 Boxes run as tasks of :func:`mapof_hybrid.runtime.run_tasks` (in process, a local
-process pool, dask), one round per level of splitting; with ``store=FILE.jsonl``
-(:class:`~mapof_hybrid.safety.region_store.RegionStore`) a rerun skips every box
-already decided, and a kill loses only the boxes still running. The result is a
+process pool, dask), in rounds of the largest undecided boxes (:func:`_drive`); with
+``store=FILE.jsonl`` (:class:`~mapof_hybrid.safety.region_store.RegionStore`) a rerun
+skips every box already decided, and a kill loses only the boxes still running. The result is a
 function of the inputs alone (seeds come from the boxes).
 
 Units: m, m/s, s.
@@ -47,6 +47,7 @@ the obstacle is mu = 5 cm"), Section V-B (the start region of Scenario 2).
 
 from __future__ import annotations
 
+import heapq
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
@@ -387,32 +388,65 @@ def certify_region(
     return _assemble(scenario, leaves, boxes, region, r, rl.value, lname or method)
 
 
+#: Boxes split per round of tasks (one round of run_tasks each; a round keeps the
+#: workers busy, and the largest undecided boxes go first).
+ROUND = 256
+
+
 def _drive(runner: _Runner, prob: dict[str, Any], region: tuple[Box4, Box4], max_boxes: int,
            min_width: float, max_depth: int | None, radius: float, horizon: float
            ) -> tuple[list[tuple[Box4, Box4, BoxBound | None, Label, float]], int]:
-    """Breadth-first splitting: one round of run_tasks per level."""
-    frontier = [region]
-    depth = 0
+    """Best-first splitting in rounds of :data:`ROUND` boxes.
+
+    The undecided boxes wait in a queue: first those no probe has seen both violating
+    and safe (they may still be decided), largest first; then the boxes seen both ways
+    (a boundary of the collision band: splitting narrows it but never removes it),
+    largest first. Each round halves the first :data:`ROUND` of them and runs their
+    children as one batch of tasks. The order is a function of the results alone, so a
+    resumed run asks for the same boxes.
+    """
+    free = [i for i in range(4) if region[1][i] > region[0][i]]
     final: list[tuple[Box4, Box4, BoxBound | None, Label, float]] = []
-    boxes = 0
-    while frontier:
-        tasks = [{"key": "bound " + box_key(lo, hi), "kind": "bound", "lo": list(lo),
-                  "hi": list(hi), "problem": prob} for lo, hi in frontier]
-        results = runner.run(tasks)
-        boxes += len(frontier)
-        nxt: list[tuple[Box4, Box4]] = []
-        for (lo, hi), res in zip(frontier, results, strict=True):
-            bd = _bound(res)
-            label, t = label_of(bd, radius, horizon)
-            axis = None if label is not Label.UNKNOWN else _split_axis(
-                lo, hi, region, bd.split_hint, min_width)
-            deep = max_depth is not None and depth >= max_depth
-            if axis is not None and not deep and boxes + len(nxt) + 2 <= max_boxes:
-                nxt.extend(_halves(lo, hi, axis))
-            else:
-                final.append((lo, hi, bd, label, t))
-        frontier = nxt
-        depth += 1
+    queue: list[tuple[tuple[bool, float, int], Box4, Box4, int, int, BoxBound, Label,
+                      float]] = []
+    count = 0
+
+    def task(lo: Box4, hi: Box4) -> dict[str, Any]:
+        return {"key": "bound " + box_key(lo, hi), "kind": "bound", "lo": list(lo),
+                "hi": list(hi), "problem": prob}
+
+    def place(lo: Box4, hi: Box4, depth: int, res: Mapping[str, Any]) -> None:
+        nonlocal count
+        bd = _bound(res)
+        label, t = label_of(bd, radius, horizon)
+        axis = None if label is not Label.UNKNOWN else _split_axis(
+            lo, hi, region, bd.split_hint, min_width)
+        if axis is None or (max_depth is not None and depth >= max_depth):
+            final.append((lo, hi, bd, label, t))
+            return
+        seen = res.get("probe") or [0, 0]
+        both = bool(seen[0]) and bool(seen[1])
+        count += 1
+        heapq.heappush(queue, ((both, -_volume(lo, hi, free), count), lo, hi, depth, axis,
+                               bd, label, t))
+
+    place(*region, 0, runner.run([task(*region)])[0])
+    boxes = 1
+    while queue:
+        batch: list[tuple[tuple[bool, float, int], Box4, Box4, int, int, BoxBound, Label,
+                          float]] = []
+        while queue and len(batch) < ROUND and boxes + 2 * (len(batch) + 1) <= max_boxes:
+            batch.append(heapq.heappop(queue))
+        if not batch:
+            break
+        kids: list[tuple[Box4, Box4, int]] = []
+        for _, lo, hi, depth, axis, _, _, _ in batch:
+            kids.extend((a, b, depth + 1) for a, b in _halves(lo, hi, axis))
+        results = runner.run([task(a, b) for a, b, _ in kids])
+        boxes += len(kids)
+        for (a, b, depth), res in zip(kids, results, strict=True):
+            place(a, b, depth, res)
+    final.extend((lo, hi, bd, label, t) for _, lo, hi, _, _, bd, label, t in sorted(queue))
     return final, boxes
 
 

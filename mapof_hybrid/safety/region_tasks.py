@@ -113,9 +113,47 @@ def _bound_task(task: dict[str, Any]) -> dict[str, Any]:
         b = BoxBound(None, None, False, 0.0, reason=f"leaf method: {exc}")
     if not isinstance(b, BoxBound):
         raise MapofError(f"the leaf method returned {type(b).__name__}, not a BoxBound")
-    return {"lb": b.clearance_lower_bound, "ub": b.clearance_upper_bound,
-            "reaches": b.reaches_target, "t_claim": b.t_claim, "branches": b.branches,
-            "split_hint": b.split_hint, "reason": b.reason}
+    out: dict[str, Any] = {"lb": b.clearance_lower_bound, "ub": b.clearance_upper_bound,
+                           "reaches": b.reaches_target, "t_claim": b.t_claim,
+                           "branches": b.branches, "split_hint": b.split_hint,
+                           "reason": b.reason}
+    r = float(p["radius"])
+    decided = (b.clearance_upper_bound is not None and b.clearance_upper_bound < r) or (
+        b.clearance_lower_bound is not None and b.clearance_lower_bound > r
+        and b.reaches_target)
+    if not decided and p["samples"] is not None:
+        out["probe"] = _probe(task, sc, g, geo, dw)
+    return out
+
+
+def _probe(task: dict[str, Any], sc: Scenario, g: Gains, geo: Geometry, dw: DwellTimes
+           ) -> list[int]:
+    """``[violating, safe]`` counts among the centre and corners of an undecided box.
+
+    Batch-kernel runs, not confirmed: the driver only uses them to put boxes that are
+    already seen both ways (a boundary of the collision band, which splitting never
+    removes) behind the boxes that may still be decided. Labels come from
+    ``"sample"`` tasks.
+    """
+    from ..sim.batch import simulate_batch
+
+    p = task["problem"]
+    r = float(p["radius"])
+    scs = []
+    for s in sample_starts(task["lo"], task["hi"], 0, 0):
+        cand = replace(sc, start=(s[0], s[1]), start_velocity=(s[2], s[3]), name="start")
+        try:
+            check_scenario(cand, geo)
+        except ParameterError:
+            continue
+        scs.append(cand)
+    try:
+        res = simulate_batch(scs, g, geo, dw, reading=p["reading"], rules=p["rules"],
+                             horizon=p["horizon"]) if scs else []
+    except MapofError:
+        return [0, 0]
+    d = [min(x.clearance, default=math.inf) for x in res]
+    return [sum(v < r for v in d), sum(v >= r for v in d)]
 
 
 def _seed(key: str) -> int:

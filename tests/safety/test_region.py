@@ -111,6 +111,32 @@ def test_budget_exhaustion_leaves_unknown():
     assert m.boxes == 3 and m.area_fractions["unknown"] == 0.5
 
 
+def x_hint(sc, g, geo, dw, lo, hi, **kw):
+    """Always undecided, split along x."""
+    return BoxBound(None, None, False, 0.0, split_hint=0, reason="fake: undecided")
+
+
+def test_boxes_seen_both_ways_wait_behind_the_others(monkeypatch):
+    # the probe sees violating and safe starts left of x = 0.5 only: with budget for one
+    # more split after the root's, [0.5, 1] is halved and [0, 0.5] (same size) waits
+    from mapof_hybrid.safety import region_tasks
+
+    monkeypatch.setattr(region_tasks, "_probe",
+                        lambda task, *a: [1, 1] if task["hi"][0] <= 0.5 else [0, 1])
+    m = certify_region(S1, *ARGS, (0.0, 0.0, 0.0, 0.0), (1.0, 0.05, 0.0, 0.0),
+                       rules="corollary", leaf=x_hint, samples=0, min_width=0.01,
+                       max_boxes=5)
+    assert m.boxes == 5
+    assert sorted((lf.lo[0], lf.hi[0]) for lf in m.leaves) == [(0.0, 0.5), (0.5, 0.75),
+                                                              (0.75, 1.0)]
+    # without probes (samples=None) the tie goes to the box met first: [0, 0.5]
+    m = certify_region(S1, *ARGS, (0.0, 0.0, 0.0, 0.0), (1.0, 0.05, 0.0, 0.0),
+                       rules="corollary", leaf=x_hint, samples=None, min_width=0.01,
+                       max_boxes=5)
+    assert sorted((lf.lo[0], lf.hi[0]) for lf in m.leaves) == [(0.0, 0.25), (0.25, 0.5),
+                                                              (0.5, 1.0)]
+
+
 def test_velocity_sides_count_in_the_volume():
     # x in [0, 1], vx in [0, 2]: stripes decides by x only, so the fractions stay
     m = _fake(stripes, hi=(1.0, 0.0, 2.0, 0.0))
