@@ -119,8 +119,8 @@ def _forms(row: GuardRow, pc: Array, pg: Array, pe: Array, vc: Array, vg: Array,
     return g0, gl, g_lo, g_hi, s0, sl, s_lo, s_hi, gn
 
 
-def cross_band(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float
-               ) -> Crossing | str:
+def cross_band(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float,
+               tol: float | None = None) -> Crossing | str:
     """Carry ``enc`` through its first crossing of ``row`` near ``tau_est`` (module doc).
 
     Returns a :class:`~mapof_hybrid.reach.events.Crossing` or the reason (str) no band
@@ -129,7 +129,9 @@ def cross_band(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float
     m = enc.m
     G = enc.generators()
     tau_c = centre_root(flow, enc.c, row, tau_est)
-    if not (tau_c > 0.0 and abs(tau_c - tau_est) < 1e-6 + 1e-6 * tau_est):
+    if tol is None:
+        tol = 1e-6 + 1e-6 * tau_est
+    if not (tau_c > 0.0 and abs(tau_c - tau_est) < tol):
         return f"centre crossing not found near tau = {tau_est:.6g} s"
     ps = point_sets(flow, np.array([tau_c]), enc.c, G, order=3)
     p, v, a = ps.cen[0, 0] + flow.q, ps.cen[0, 1], ps.cen[0, 2]

@@ -69,6 +69,8 @@ H0 = 0.02
 LEVELS = 3
 #: Time margin on dwell comparisons, s (the supervisor's own tolerance is 1e-12 t).
 DT = 1e-9
+#: Most switching sequences followed for one box (forks at a zone boundary).
+MAX_BRANCHES = 4
 
 
 class _Undecided(Exception):
@@ -376,19 +378,53 @@ def box_bound(
     enc = Enclosure(centre, X0, rad0, 0.0, np.zeros(len(cols)), 0.0)
     try:
         return _run(tr, sc, gains, geometry, dwell, rl, rd, enc, horizon, tol_pos, tol_vel,
-                    cols)
+                    cols, lo_, hi_)
     except _Undecided as u:
         return BoxBound(None, u.ub, False, 0.0,
                         split_hint=_hint(u.enc, cols), reason=u.reason)
 
 
+@dataclass
+class _Ctx:
+    """What every branch of one box shares."""
+
+    sc: Scenario
+    gains: Gains
+    geometry: Geometry
+    dwell: DwellTimes
+    rules: Rules
+    reading: Reading | Partition
+    horizon: float
+    tol_pos: float
+    tol_vel: float
+    rows: Rows
+    flows: dict[tuple[int, int], ModeFlow]
+    zetas: Array
+    eta: Array
+    lo: Array
+    hi: Array
+    budget: list[int]  # branches still allowed (a shared counter)
+
+
+@dataclass(frozen=True)
+class _Outcome:
+    lb: float
+    ub: float  # inf: none
+    reaches: bool
+    t_claim: float
+    branches: int
+    reason: str
+
+
 def _run(tr: HybridTrajectory, sc: Scenario, gains: Gains, geometry: Geometry,
          dwell: DwellTimes,
          rules: Rules, reading: Reading | Partition, enc: Enclosure, horizon: float,
-         tol_pos: float, tol_vel: float, cols: list[int]) -> BoxBound:
+         tol_pos: float, tol_vel: float, cols: list[int], lo: Array, hi: Array) -> BoxBound:
     rows = rows_of(sc, geometry, reading)
     flows = _flows(gains, geometry, sc, reading)
     zetas, eta = np.asarray(sc.zetas, dtype=float).reshape(-1, 2), np.asarray(sc.eta)
+    ctx = _Ctx(sc, gains, geometry, dwell, rules, reading, horizon, tol_pos, tol_vel, rows,
+               flows, zetas, eta, lo, hi, [MAX_BRANCHES - 1])
     acc = _Acc()
     if tr.termination not in (Termination.TARGET_REACHED, Termination.HORIZON):
         raise _Undecided(f"centre run ended by {tr.termination.value}", enc)
@@ -402,20 +438,90 @@ def _run(tr: HybridTrajectory, sc: Scenario, gains: Gains, geometry: Geometry,
     mode, obs = next(iter(poss0))
     if mode != 1 and len(poss0) != 1:
         raise _Undecided("active obstacle of the start box not certified", enc)
-    from_rep, first = False, True
-    guard: tuple[int, int] | None = None
+    out = _follow(ctx, tr, 0, enc, mode, obs, False, True, None, acc, False)
+    ub = out.ub if math.isfinite(out.ub) else None
+    if ub is not None:
+        ub = max(ub, out.lb)
+    return BoxBound(out.lb, ub, out.reaches, out.t_claim, branches=out.branches,
+                    reason=out.reason)
+
+
+def _witness(ctx: _Ctx, tr: HybridTrajectory, i: int, to: tuple[int, int]
+             ) -> HybridTrajectory | None:
+    """A run of a start of the box whose first ``i`` switches are ``tr``'s and whose
+    switch ``i`` goes to ``to`` (batch-kernel runs of corners, edge midpoints and seeded
+    random starts), or None."""
+    from itertools import product
+
+    lo, hi = ctx.lo, ctx.hi
+    sides = [sorted({float(a), float(b), 0.5 * (a + b)}) for a, b in zip(lo, hi, strict=True)]
+    pts = [np.array(p) for p in product(*sides)]
+    rng = np.random.default_rng(i * 7919 + 17 * to[0] + to[1])
+    pts += list(lo + (hi - lo) * rng.random((32, 4)))
+    scs = [replace(ctx.sc, start=(float(p[0]), float(p[1])),
+                   start_velocity=(float(p[2]), float(p[3]))) for p in pts]
+    want = [(int(e.to_mode), int(e.obstacle)) for e in tr.events[:i]] + [to]
+    for r in simulate_batch(scs, ctx.gains, ctx.geometry, ctx.dwell, full=True,
+                            reading=ctx.reading, rules=ctx.rules, horizon=ctx.horizon,
+                            tol_pos=ctx.tol_pos, tol_vel=ctx.tol_vel):
+        got = [(int(e.to_mode), int(e.obstacle)) for e in r.events[:i + 1]]
+        if got == want and r.termination in (Termination.TARGET_REACHED, Termination.HORIZON):
+            return r.trajectory
+    return None
+
+
+def _branch(ctx: _Ctx, tr: HybridTrajectory, i: int, enc: Enclosure,
+            poss: frozenset[tuple[int, int]], from_rep: bool, guard: tuple[int, int] | None,
+            acc: _Acc, reason: str) -> _Outcome:
+    """Follow every (zone, obstacle) of ``poss`` from switch ``i`` (each on the whole
+    enclosure: the states of the starts that take it are among them); combine."""
+    ev = tr.events[i]
+    if ctx.budget[0] < len(poss) - 1 or any(z not in (1, 2, 3, 4) for z, _ in poss):
+        raise _Undecided(reason, enc)
+    ctx.budget[0] -= len(poss) - 1
+    outs = []
+    for z, j in sorted(poss):
+        run = tr if (z, j) == (int(ev.to_mode), int(ev.obstacle)) else _witness(
+            ctx, tr, i, (z, j))
+        if run is None:
+            raise _Undecided(f"{reason}; no start of the box found taking its branch to "
+                             f"mode {z}", enc)
+        sub = _Acc(acc.lb, math.inf, acc.alive)
+        outs.append(_follow(ctx, run, i + 1, enc, z, j, from_rep, False, guard, sub,
+                            run is not tr))
+    # every start takes one branch: lower bounds meet, upper bounds join
+    lb = min([acc.lb, *(o.lb for o in outs)])
+    ub_b = max(o.ub for o in outs)
+    return _Outcome(lb, min(acc.ub, ub_b), all(o.reaches for o in outs),
+                    min(o.t_claim for o in outs), sum(o.branches for o in outs),
+                    next((o.reason for o in outs if o.reason), ""))
+
+
+def _follow(ctx: _Ctx, tr: HybridTrajectory, i0: int, enc: Enclosure, mode: int, obs: int,
+            from_rep: bool, first: bool, guard: tuple[int, int] | None, acc: _Acc,
+            loose: bool) -> _Outcome:
+    """Follow ``tr``'s switches from index ``i0`` (the enclosure is at switch ``i0 - 1``).
+
+    ``loose``: ``tr`` is another start's run proposing this branch, so its switch times
+    are estimates for the enclosure's centre (Newton from them; every check still holds).
+    """
+    rows, flows, zetas, eta = ctx.rows, ctx.flows, ctx.zetas, ctx.eta
+    dwell, rules, horizon = ctx.dwell, ctx.rules, ctx.horizon
     events = list(tr.events)
-    for i in range(1, len(events)):
+    for i in range(max(1, i0), len(events)):
         if events[i].t == events[i - 1].t:
             raise _Undecided("centre run switches twice at one instant", enc)
     try:
-        for ev in events:
+        for i in range(i0, len(events)):
+            ev = events[i]
             obs_used = obs if mode != 1 else -1
             flow = flows[(mode, obs_used)]
             dz = _dwell_table(mode, from_rep, first, dwell, rules)
-            ph = _Phase(rows, flow, enc, mode, dz, zetas, eta, tol_pos, guard)
+            ph = _Phase(rows, flow, enc, mode, dz, zetas, eta, ctx.tol_pos, guard)
             t_hi0 = enc.t + enc.t_span
-            tau_est = ev.t - enc.t
+            # elapsed time since the run's own previous switch
+            tau_est = ev.t - (events[i - 1].t if i > 0 else 0.0)
+            tol = 0.25 * tau_est + 1e-3 if loose else None
             d_to = dz[int(ev.to_mode)]
             if not first and 0 < d_to < math.inf and abs(tau_est - d_to) < 1e-7:
                 # dwell expiry at the fixed elapsed time d_to
@@ -431,16 +537,19 @@ def _run(tr: HybridTrajectory, sc: Scenario, gains: Gains, geometry: Geometry,
                 S = ph.signs(pc, pg, np.zeros(1), margin)
                 poss = rows.possible(tuple(int(x) for x in S[0]))
                 if poss != frozenset({(int(ev.to_mode), int(ev.obstacle))}):
-                    raise _Undecided(f"zone at the dwell expiry t = {ev.t:.4g} s not certified "
-                                     f"for the whole box", enc)
+                    why = (f"zone at the dwell expiry t = {ev.t:.4g} s not certified for the "
+                           f"whole box")
+                    if poss == ALL or any(z == mode for z, _ in poss):
+                        raise _Undecided(why, enc)
+                    return _branch(ctx, tr, i, nxt, poss, mode == 4, None, acc, why)
                 guard = None
             else:
                 seg = next(s for s in tr.segments if s.t0 <= ev.t <= s.t1)
                 xi_sw, v_sw = (a[0] for a in seg.state(np.array([ev.t])))
                 k = _row_at(rows, xi_sw, v_sw)
-                res = cross(flow, enc, _guard(rows, k), tau_est)
+                res = cross(flow, enc, _guard(rows, k), tau_est, tol)
                 if isinstance(res, str):  # certify the roots start by start instead
-                    alt = cross_band(flow, enc, _guard(rows, k), tau_est)
+                    alt = cross_band(flow, enc, _guard(rows, k), tau_est, tol)
                     res = alt if not isinstance(alt, str) else f"{res}; {alt}"
                 if isinstance(res, str):
                     raise _Undecided(f"switch at t = {ev.t:.4g} s: {res}", enc)
@@ -455,50 +564,61 @@ def _run(tr: HybridTrajectory, sc: Scenario, gains: Gains, geometry: Geometry,
                 p_pre = rows.possible(tuple(int(x) for x in pre))
                 p_post = rows.possible(tuple(int(x) for x in post))
                 want = frozenset({(int(ev.to_mode), int(ev.obstacle))})
-                if p_post != want or dz[int(ev.to_mode)] > res.tau_lo - DT:
-                    raise _Undecided(f"switch at t = {ev.t:.4g} s: zone after the crossing or "
-                                     f"its dwell not the same for the whole box", enc)
                 if ph.dmin(p_pre) <= res.tau_hi + DT:
                     raise _Undecided(f"switch at t = {ev.t:.4g} s: zone before the crossing "
                                      f"could switch earlier", enc)
+                if p_post != want or dz[int(ev.to_mode)] > res.tau_lo - DT:
+                    why = (f"switch at t = {ev.t:.4g} s: zone after the crossing or its "
+                           f"dwell not the same for the whole box")
+                    if (p_post == ALL or any(z == mode for z, _ in p_post)
+                            or any(dz[z] > res.tau_lo - DT for z, _ in p_post)):
+                        raise _Undecided(why, enc)
+                    return _branch(ctx, tr, i, res.enclosure, p_post, mode == 4,
+                                   (k, res.slope_sign), acc, why)
                 nxt = res.enclosure
                 guard = (k, res.slope_sign)
             from_rep = mode == 4
             mode, obs = int(ev.to_mode), int(ev.obstacle)
             first = False
             enc = nxt
-        # the last phase
-        obs_used = obs if mode != 1 else -1
-        flow = flows[(mode, obs_used)]
-        dz = _dwell_table(mode, from_rep, first, dwell, rules)
-        ph = _Phase(rows, flow, enc, mode, dz, zetas, eta, tol_pos, guard)
-        t_hi0 = enc.t + enc.t_span
-        t_lo0 = enc.t - enc.t_span
-        a, chunk = 0.0, 1.0
-        d_eta = np.hypot(*(zetas - eta).T) if len(zetas) else np.array([math.inf])
-        while True:
-            b = a + chunk
-            ph.scan(a, b, acc, t_hi0, horizon)
-            if mode == 1:
-                tau = np.linspace(a, b, 21)[1:]
-                ps = point_sets(flow, tau, enc.c, ph.G, order=2)
-                E = 0.5 * ps.norm[:, 1] ** 2 + 0.5 * gains.k_eta * ps.norm[:, 0] ** 2
-                R_E = np.sqrt(2.0 * E / gains.k_eta) * (1 + REL) + 1e-9
-                ok = np.all(d_eta[None, :] - R_E[:, None] > geometry.r_d + 1e-6, axis=1)
-                if ok.any():
-                    i = int(np.argmax(ok))
-                    # steps up to tau[i] are checked (they lie in [a, b])
-                    acc.lb = min(acc.lb, float((d_eta - R_E[i]).min()))
-                    ub = max(acc.ub, acc.lb) if math.isfinite(acc.ub) else None
-                    t_in = _all_in_target(flow, enc, tau[i], t_hi0, horizon, tol_pos, tol_vel)
-                    return BoxBound(acc.lb, ub, t_in, math.inf, reason="" if t_in else
-                                    "target not certified within the horizon")
-            if t_lo0 + b >= horizon:
-                t_claim = max(0.0, min(horizon, t_lo0 + b))
-                return BoxBound(acc.lb, max(acc.ub, acc.lb) if math.isfinite(acc.ub)
-                                else None, False, t_claim,
-                                reason="horizon reached before the target was certified")
-            a = b
+        return _tail(ctx, enc, mode, obs, from_rep, first, guard, acc)
     except _Undecided as u:
         u.ub = acc.ub if math.isfinite(acc.ub) else None
         raise
+
+
+def _tail(ctx: _Ctx, enc: Enclosure, mode: int, obs: int, from_rep: bool, first: bool,
+          guard: tuple[int, int] | None, acc: _Acc) -> _Outcome:
+    """The last phase: until the mode-1 energy certifies the tail, or the horizon."""
+    gains, geometry, horizon = ctx.gains, ctx.geometry, ctx.horizon
+    zetas, eta = ctx.zetas, ctx.eta
+    obs_used = obs if mode != 1 else -1
+    flow = ctx.flows[(mode, obs_used)]
+    dz = _dwell_table(mode, from_rep, first, ctx.dwell, ctx.rules)
+    ph = _Phase(ctx.rows, flow, enc, mode, dz, zetas, eta, ctx.tol_pos, guard)
+    t_hi0 = enc.t + enc.t_span
+    t_lo0 = enc.t - enc.t_span
+    a, chunk = 0.0, 1.0
+    d_eta = np.hypot(*(zetas - eta).T) if len(zetas) else np.array([math.inf])
+    while True:
+        b = a + chunk
+        ph.scan(a, b, acc, t_hi0, horizon)
+        if mode == 1:
+            tau = np.linspace(a, b, 21)[1:]
+            ps = point_sets(flow, tau, enc.c, ph.G, order=2)
+            E = 0.5 * ps.norm[:, 1] ** 2 + 0.5 * gains.k_eta * ps.norm[:, 0] ** 2
+            R_E = np.sqrt(2.0 * E / gains.k_eta) * (1 + REL) + 1e-9
+            ok = np.all(d_eta[None, :] - R_E[:, None] > geometry.r_d + 1e-6, axis=1)
+            if ok.any():
+                i = int(np.argmax(ok))
+                # steps up to tau[i] are checked (they lie in [a, b])
+                acc.lb = min(acc.lb, float((d_eta - R_E[i]).min()))
+                t_in = _all_in_target(flow, enc, tau[i], t_hi0, horizon, ctx.tol_pos,
+                                      ctx.tol_vel)
+                return _Outcome(acc.lb, acc.ub, t_in, math.inf, 1, "" if t_in else
+                                "target not certified within the horizon")
+        if t_lo0 + b >= horizon:
+            t_claim = max(0.0, min(horizon, t_lo0 + b))
+            return _Outcome(acc.lb, acc.ub, False, t_claim, 1,
+                            "horizon reached before the target was certified")
+        a = b

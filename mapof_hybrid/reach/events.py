@@ -186,17 +186,22 @@ def slope_range(row: GuardRow, cs: CellSets) -> tuple[float, float]:
     return float(lo.min()), float(hi.max())
 
 
-def cross(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float) -> Crossing | str:
+def cross(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float,
+          tol: float | None = None) -> Crossing | str:
     """Carry ``enc`` through the first crossing of ``row`` near elapsed time ``tau_est``.
 
     Returns a :class:`Crossing`, or a reason (str) when the crossing cannot be enclosed
     (grazing: the slope interval over the window contains 0; a window reaching back to
-    the phase start).
+    the phase start). ``tol``: how far the centre's root may lie from ``tau_est``
+    (default 1e-6 (1 + tau_est) s; a branch proposed by another start's run is looser,
+    and every check below still holds whichever root Newton finds).
     """
     m = enc.m
     G = enc.generators()
     tau_c = centre_root(flow, enc.c, row, tau_est)
-    if not (tau_c > 0.0 and abs(tau_c - tau_est) < 1e-6 + 1e-6 * tau_est):
+    if tol is None:
+        tol = 1e-6 + 1e-6 * tau_est
+    if not (tau_c > 0.0 and abs(tau_c - tau_est) < tol):
         return f"centre crossing not found near tau = {tau_est:.6g} s"
     ps = point_sets(flow, np.array([tau_c]), enc.c, G, order=3)
     p, Gp = ps.cen[0, 0] + flow.q, ps.gen[0, 0]

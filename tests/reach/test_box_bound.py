@@ -175,3 +175,20 @@ def test_centimetre_boxes_are_decided_and_sound():
     b = box_bound(paper.SCENARIO_2, *P, (c[0] - 0.005, c[1] - 0.005, 0, 0),
                   (c[0] + 0.005, c[1] + 0.005, 0, 0), rules="corollary")
     assert b.reaches_target and b.clearance_lower_bound > 2.0
+
+
+@pytest.mark.parametrize("rules", ["corollary", "prompt"])
+def test_a_fork_at_a_wedge_line_is_followed_both_ways(rules):
+    """Scenario 2, starts at rest at x = -5 around the y where the first avoidance mode
+    flips (2 4 2 1 4 3 1 on one side, 3 4 3 1 on the other: the wedge line of obstacle 0
+    at the r_d entry): a box across it is decided by following both sequences (each on
+    the whole enclosure), and its bounds bracket every sampled start of both."""
+    ys = np.arange(5.0, 5.3, 0.01)
+    y = _fork_y(paper.SCENARIO_2, -5.0, ys, rules)
+    for w in (1e-3, 1e-2):
+        lo, hi = (-5.0, y - w / 2, 0, 0), (-5.0, y + w / 2, 0, 0)
+        b = box_bound(paper.SCENARIO_2, *P, lo, hi, rules=rules)
+        s = _sample(paper.SCENARIO_2, lo, hi, rules, 16, np.random.default_rng(3))
+        assert len({x[2] for x in s}) == 2
+        assert b.branches == 2 and b.reaches_target and b.t_claim == np.inf
+        _assert_sound(b, s)
