@@ -53,7 +53,7 @@ from ..model.supervisor import Rules, SupervisorState, _rules, required_dwell
 from ..sim.batch import simulate_batch
 from ..sim.flow import ModeFlow, mode_flow
 from ..sim.trajectory import HybridTrajectory, Termination
-from .affine import REL, CellSets, cell_sets, dist_lower, dist_upper, line_range, point_sets
+from .affine import ABS, REL, CellSets, cell_sets, dist_lower, dist_upper, line_range, point_sets
 from .band import cross_band
 from .events import Enclosure, GuardRow, cross, expire
 from .result import BoxBound
@@ -148,10 +148,21 @@ class _Phase:
             lo, hi = line_range(R.n[L], R.k[L], cen, gen, err + margin)
             S[:, L] = np.where(lo > 0, 1, np.where(hi < 0, -1, 0))
         if len(C):
-            dl = dist_lower(R.c[C], cen, gen, err + margin)
-            du = dist_upper(R.c[C], cen, gen, err + margin)
+            # the triangle inequality decides most circles (far from the set); the
+            # separating-direction bounds only run on the sets near one
             r = R.r[C]
-            S[:, C] = np.where(dl > r, 1, np.where(du < r, -1, 0))
+            e = err + margin
+            dw = np.hypot(cen[:, None, 0] - R.c[C][None, :, 0],
+                          cen[:, None, 1] - R.c[C][None, :, 1])
+            ext = (np.hypot(gen[:, 0], gen[:, 1]).sum(-1) + e)[:, None]
+            slack = REL * (dw + ext) + ABS
+            sc = np.where(dw - ext - slack > r, 1, np.where(dw + ext + slack < r, -1, 0))
+            near = np.flatnonzero((sc == 0).any(axis=1))
+            if len(near):
+                dl = dist_lower(R.c[C], cen[near], gen[near], e[near])
+                du = dist_upper(R.c[C], cen[near], gen[near], e[near])
+                sc[near] = np.where(dl > r, 1, np.where(du < r, -1, 0))
+            S[:, C] = sc
         return S
 
     def _slopes(self, k: int, cs: CellSets) -> tuple[Array, Array]:
