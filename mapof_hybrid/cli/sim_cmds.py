@@ -36,7 +36,8 @@ def _add_simulate(sub: Any) -> None:
                    help="replay a scenario file instead (start, start_velocity, target, "
                    "obstacles; e.g. a counterexample of `safety certify`)")
     p.add_argument("--reading", choices=["literal", "corrected", "minimal"], default="corrected")
-    p.add_argument("--rules", choices=["theorem", "corollary"], default="corollary")
+    p.add_argument("--rules", choices=["theorem", "corollary", "prompt"], default="corollary",
+                   help="dwell rules of Eq. (11); prompt: the remedy (docs/safety.md)")
     p.add_argument("--method", choices=["exact", "solve_ivp"], default="exact")
     p.add_argument("--horizon", type=float, default=60.0, metavar="SECONDS")
     add_gain_arguments(p)

@@ -25,9 +25,16 @@ level whose disk ``|xi - eta| <= sqrt(2 E / k_eta)`` lies outside every detectio
 the zone is 1 forever, mode 1 holds, every start converges to the target, and the
 clearance of the tail is at least ``min_j |eta - zeta_j| - sqrt(2 E / k_eta)``.
 
-Where the sequence is not the same for the whole box (a straddled guard, a grazing
-entry, a zone ambiguous where it matters) the result is undecided, with the start
-coordinate that contributes most to the enclosure as ``split_hint``.
+A crossing the one-window argument refuses (a shallow entry into or exit from a
+security disk) is certified start by start near each start's own predicted root
+(:func:`mapof_hybrid.reach.band.cross_band`). Where the zone after a switch differs
+inside the box but each possibility is a switch allowed at once (a wedge line at an
+``r_d`` entry), every possibility is followed on the whole enclosure, its sequence
+proposed by a start of the box that takes it (``BoxBound.branches``, at most
+:data:`MAX_BRANCHES`). What is still not the same for the whole box (a fork into no
+switch, a straddled guard, a zone ambiguous where it matters) leaves the result
+undecided, with the start coordinate that contributes most to the enclosure as
+``split_hint``.
 
 Units: m, s.
 

@@ -67,6 +67,25 @@ def test_certify_counterexample_replays_with_simulate(tmp_path, capsys):
     assert min(run["min_distance"]) < 0.05
 
 
+def test_simulate_runs_the_prompt_rule(tmp_path, capsys):
+    # the remedy's runs replay from the shell: Scenario 2 from (-5, 2) passes 2.60 m from
+    # the obstacles under prompt, 0.97 m under corollary (independent: the API's runs)
+    from mapof_hybrid.sim import simulate
+
+    sc = paper.SCENARIO_2.with_start((-5.0, 2.0))
+    f = _scenario_file(tmp_path, sc)
+    seen = []
+    for rules in ("prompt", "corollary"):
+        rec = tmp_path / f"{rules}.json"
+        assert main(["simulate", "--scenario", f, "--rules", rules, "--json", str(rec)]) == 0
+        run = json.loads(rec.read_text())
+        tr = simulate(sc, paper.GAINS, paper.GEOMETRY, paper.DWELL, rules=rules)
+        assert min(run["min_distance"]) == pytest.approx(
+            min(d for d, _ in tr.min_distance), abs=1e-12)
+        seen.append(min(run["min_distance"]))
+    assert seen[0] > seen[1] + 1.0  # the rule was read
+
+
 def test_errors_are_one_line(tmp_path, capsys):
     f = _scenario_file(tmp_path, paper.SCENARIO_1)
     assert main(["safety", "certify", "--scenario", f, "--start-box", "1", "0", "0", "1"]) == 2
