@@ -209,6 +209,17 @@ def certify_candidate(design: Design, sclass: ScenarioClass, *,
     return {"stability": stab, "safety": safety}
 
 
+def _takes(fn: Callable[..., Any], name: str) -> bool:
+    """Whether ``fn`` accepts the keyword ``name``."""
+    import inspect
+
+    try:
+        ps = inspect.signature(fn).parameters
+    except (TypeError, ValueError):
+        return False
+    return name in ps or any(p.kind is inspect.Parameter.VAR_KEYWORD for p in ps.values())
+
+
 def pareto_front(points: Sequence[tuple[float, float]]) -> list[int]:
     """Indices of the non-dominated points ``(time, clearance)``: no other point has
     time <= and clearance >= with one strict. Sorted by time."""
@@ -312,6 +323,9 @@ def design_search(
         pool.setdefault(d.key, d)
     ex = dict(executor or {})
     out_path = ex.pop("out", None)
+    region_options = dict(region_options or {})
+    if cert_fn is not None and "executor" not in region_options and _takes(cert_fn, "executor"):
+        region_options["executor"] = dict(ex)  # the region's boxes on the same workers
 
     def screen(designs: list[Design], stage: str) -> list[dict[str, Any]]:
         tasks = [{"key": d.key, "design": d.as_dict(), "scenario_class": sclass.as_dict(),

@@ -19,6 +19,8 @@ from mapof_hybrid.sim import simulate_batch
 
 FAKE_MARGIN = 0.5
 CALLS: dict[str, int] = {"region": 0, "leaf": 0}
+#: the executor each fake region call was given
+EXECUTORS: list[Any] = []
 
 
 def fake_certify_leaf(scenario, gains, geometry, dwell, lo, hi, *, rules, radius=0.05,
@@ -57,6 +59,7 @@ def fake_certify_region(scenario, gains, geometry, dwell, lo, hi, *, rules, radi
                         executor=None, store=None, progress=None) -> FakeRegionMap:
     """Split the (x, y) box into 2 x 2 leaves; a leaf is safe when the fake bound is."""
     CALLS["region"] += 1
+    EXECUTORS.append(executor)
     leaves = []
     mx, my = 0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])
     for x0, x1 in ((lo[0], mx), (mx, hi[0])):

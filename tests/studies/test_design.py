@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 import pytest
-from design_fakes import CALLS, fake_certify_leaf, fake_certify_region
+from design_fakes import CALLS, EXECUTORS, fake_certify_leaf, fake_certify_region
 
 from mapof_hybrid.cli import main
 from mapof_hybrid.errors import CertificateError, MapofError, ParameterError
@@ -122,6 +122,8 @@ def test_search_screens_refines_and_certifies(search):
     assert (out / "search.coarse.jsonl").exists()
     assert 1 <= len(res.certified) <= BUDGET.max_certify
     assert CALLS["region"] == len(res.certified)  # only survivors reach the certifier
+    # the region's boxes run on the search's executor (its "out" is the search's own)
+    assert EXECUTORS and all(e == {} for e in EXECUTORS[-CALLS["region"]:])
     for rec in res.certified.values():
         assert next(s for s in res.screened if s["key"] == rec["key"])["passed"]
     assert res.front
