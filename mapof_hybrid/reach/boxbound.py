@@ -311,7 +311,9 @@ def _row_at(rows: Rows, xi: Array, v: Array) -> int:
 def _hint(enc: Enclosure | None, cols: list[int]) -> int | None:
     if enc is None or not cols:
         return cols[0] if cols else None
-    score = np.hypot(enc.X[0], enc.X[1]) + np.abs(enc.T) * float(np.hypot(*enc.c[2:]))
+    k = len(cols)  # the start offsets (later columns are factors of switch remainders)
+    score = np.hypot(enc.X[0, :k], enc.X[1, :k]) + np.abs(enc.T[:k]) * float(
+        np.hypot(*enc.c[2:]))
     return cols[int(np.argmax(score))]
 
 

@@ -63,13 +63,14 @@ class Enclosure:
     c : (4,) ndarray
         Centre state ``(x, y, vx, vy)`` (the box centre's exact run).
     X : (4, m) ndarray
-        Linear part in the start offset ``u``.
+        Linear part in the factors: the start offset ``u`` first, then one factor per
+        guard crossing so far (its root's remainder, shared by state and time).
     rad : (4,) ndarray
         Remainder half-widths.
     t : float
         Centre's switch time, s.
     T : (m,) ndarray
-        Linear part of the switch time.
+        Linear part of the switch time in the same factors.
     rt : float
         Remainder of the switch time, s.
     """
@@ -291,10 +292,14 @@ def switch_state(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_c: float, rt
     amax = float(np.hypot(*cs.acc_c[0]) + np.hypot(*cs.acc_g[0]).sum() + cs.acc_err[0])
     jmax = flow.k_d * amax + abs(flow.s) * vmax
     df2 = np.abs(AXG).sum(1) + 0.5 * span * np.array([amax, amax, jmax, jmax])
-    rad1 = (np.abs(XG[:, m:]).sum(1) + rt * np.abs(f_c)
-            + span * np.minimum(df, df2 * (1.0 + REL)))
+    rad1 = np.abs(XG[:, m:]).sum(1) + span * np.minimum(df, df2 * (1.0 + REL))
+    # the root's remainder rho (|rho| <= rt) moves the state along f_c and the switch
+    # time by the same rho: one new factor, a generator rt f_c of the state and rt of the
+    # time (not a box rt |f_c|: at a shallow crossing f_c runs along the guard, and the
+    # next crossing's linear map absorbs a shift along the flow)
+    X1 = np.hstack([X1, (rt * f_c)[:, None]])
     rad1 = rad1 + REL * (np.abs(c1) + np.abs(X1).sum(1) + rad1) + 1e-12
-    nxt = Enclosure(c1, X1, rad1, enc.t + tau_c, enc.T + T, enc.rt + rt)
+    nxt = Enclosure(c1, X1, rad1, enc.t + tau_c, np.concatenate([enc.T + T, [rt]]), enc.rt)
     # the window holds every start's crossing; on its early side it is padded by
     # ``PAD`` s, so that the last time step before it (refined down to ~3e-4 s) ends a
     # step's travel off the guard even for the earliest crosser (without the pad, a box
