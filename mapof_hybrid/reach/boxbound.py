@@ -468,25 +468,40 @@ def _run(tr: HybridTrajectory, sc: Scenario, gains: Gains, geometry: Geometry,
 
 def _witness(ctx: _Ctx, tr: HybridTrajectory, i: int, to: tuple[int, int]
              ) -> HybridTrajectory | None:
-    """A run of a start of the box whose first ``i`` switches are ``tr``'s and whose
-    switch ``i`` goes to ``to`` (batch-kernel runs of corners, edge midpoints and seeded
-    random starts), or None."""
+    """A run whose first ``i`` switches are ``tr``'s and whose switch ``i`` goes to
+    ``to``: batch-kernel runs of the box's corners, edge midpoints and seeded random
+    starts, then of boxes 2, 4 and 8 times as wide around its centre (a start outside the
+    box only proposes the branch's sequence; every check is made on the box's
+    enclosure). None if no run takes the branch."""
     from itertools import product
 
-    lo, hi = ctx.lo, ctx.hi
-    sides = [sorted({float(a), float(b), 0.5 * (a + b)}) for a, b in zip(lo, hi, strict=True)]
-    pts = [np.array(p) for p in product(*sides)]
-    rng = np.random.default_rng(i * 7919 + 17 * to[0] + to[1])
-    pts += list(lo + (hi - lo) * rng.random((32, 4)))
-    scs = [replace(ctx.sc, start=(float(p[0]), float(p[1])),
-                   start_velocity=(float(p[2]), float(p[3]))) for p in pts]
+    from ..model.params import check_scenario
+
     want = [(int(e.to_mode), int(e.obstacle)) for e in tr.events[:i]] + [to]
-    for r in simulate_batch(scs, ctx.gains, ctx.geometry, ctx.dwell, full=True,
-                            reading=ctx.reading, rules=ctx.rules, horizon=ctx.horizon,
-                            tol_pos=ctx.tol_pos, tol_vel=ctx.tol_vel):
-        got = [(int(e.to_mode), int(e.obstacle)) for e in r.events[:i + 1]]
-        if got == want and r.termination in (Termination.TARGET_REACHED, Termination.HORIZON):
-            return r.trajectory
+    mid, half = 0.5 * (ctx.lo + ctx.hi), 0.5 * (ctx.hi - ctx.lo)
+    rng = np.random.default_rng(i * 7919 + 17 * to[0] + to[1])
+    for grow in (1.0, 2.0, 4.0, 8.0):
+        lo, hi = mid - grow * half, mid + grow * half
+        sides = [sorted({float(a), float(b), float(0.5 * (a + b))})
+                 for a, b in zip(lo, hi, strict=True)]
+        pts = [np.array(p) for p in product(*sides)] + list(lo + (hi - lo) * rng.random(
+            (32, 4)))
+        scs = []
+        for p in pts:
+            cand = replace(ctx.sc, start=(float(p[0]), float(p[1])),
+                           start_velocity=(float(p[2]), float(p[3])))
+            try:
+                check_scenario(cand, ctx.geometry)
+            except ParameterError:
+                continue  # inside a security disk: not a run
+            scs.append(cand)
+        for r in simulate_batch(scs, ctx.gains, ctx.geometry, ctx.dwell, full=True,
+                                reading=ctx.reading, rules=ctx.rules, horizon=ctx.horizon,
+                                tol_pos=ctx.tol_pos, tol_vel=ctx.tol_vel):
+            got = [(int(e.to_mode), int(e.obstacle)) for e in r.events[:i + 1]]
+            if got == want and r.termination in (Termination.TARGET_REACHED,
+                                                 Termination.HORIZON):
+                return r.trajectory
     return None
 
 
@@ -579,7 +594,13 @@ def _follow(ctx: _Ctx, tr: HybridTrajectory, i0: int, enc: Enclosure, mode: int,
                 S = ph.signs(cs.pos_c, cs.pos_g, cs.pos_err, 1e-9)[0]
                 acc.lb = min(acc.lb, float(dist_lower(zetas, cs.pos_c, cs.pos_g,
                                                       cs.pos_err).min()))
-                pre, post = S.copy(), S.copy()
+                # before: any state of the window; after: the zone is read 1e-9 s after
+                # each start's own crossing (normal speed >= 0.05 m/s), i.e. at the new
+                # enclosure's positions within 1e-6 m, the crossed row on its new side
+                G1 = res.enclosure.generators()
+                post = ph.signs(res.enclosure.c[None, :2], G1[None, :2], np.zeros(1),
+                                1e-6)[0]
+                pre = S.copy()
                 pre[k], post[k] = -res.slope_sign, res.slope_sign
                 p_pre = rows.possible(tuple(int(x) for x in pre))
                 p_post = rows.possible(tuple(int(x) for x in post))

@@ -192,3 +192,16 @@ def test_a_fork_at_a_wedge_line_is_followed_both_ways(rules):
         assert len({x[2] for x in s}) == 2
         assert b.branches == 2 and b.reaches_target and b.t_claim == np.inf
         _assert_sound(b, s)
+
+
+def test_zone_after_an_exit_is_read_at_the_crossing_states():
+    """Scenario 2 from (-7.0 .. -6.969, -0.6875 .. -0.672) at rest: a 40-90 ms visit to
+    mode 4 at obstacle 2 (1 4 3 at t = 9.5 s), exit near a wedge line. Read over the
+    whole exit window (all states before and after their own exit), the zone after it
+    was 1 or 3 and no start takes 1; read at each start's own exit state it is 3. The box
+    passes 8 cm from the obstacle: decided safe, and every sampled start agrees."""
+    lo, hi = (-7.0, -0.6875, 0, 0), (-6.96875, -0.671875, 0, 0)
+    b = box_bound(paper.SCENARIO_2, *P, lo, hi, rules="corollary")
+    assert b.reaches_target and b.clearance_lower_bound > paper.MU_MIN
+    s = _sample(paper.SCENARIO_2, lo, hi, "corollary", 24, np.random.default_rng(8))
+    _assert_sound(b, s)
