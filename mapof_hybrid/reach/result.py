@@ -42,7 +42,7 @@ class BoxBound:
         Time up to which ``clearance_lower_bound`` holds for every start; ``inf`` when
         it covers the whole run (tail after the target included), s.
     branches : int
-        Number of switching sequences (branches at straddled guards) the method
+        Number of switching sequences (branches at a fork of the zone) the method
         followed for this box (1 when every start provably takes the same one).
     split_hint : int | None
         Index (0..3 for x, y, vx, vy) of the start coordinate that contributes most to
