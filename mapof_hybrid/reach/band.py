@@ -44,7 +44,7 @@ from numpy.typing import NDArray
 
 from ..sim.flow import ModeFlow
 from .affine import ABS, REL, cell_sets, map_state, point_sets
-from .events import Crossing, Enclosure, GuardRow, centre_root, linear_crossing, switch_state
+from .events import Crossing, Enclosure, GuardRow, linear_crossing, root_near, switch_state
 from .result import GrazingError
 
 __all__ = ["cross_band", "slab_min"]
@@ -128,11 +128,9 @@ def cross_band(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float,
     """
     m = enc.m
     G = enc.generators()
-    tau_c = centre_root(flow, enc.c, row, tau_est)
-    if tol is None:
-        tol = 1e-6 + 1e-6 * tau_est
-    if not (tau_c > 0.0 and abs(tau_c - tau_est) < tol):
-        return f"centre crossing not found near tau = {tau_est:.6g} s"
+    tau_c = root_near(flow, enc, row, tau_est, tol)
+    if isinstance(tau_c, str):
+        return tau_c
     ps = point_sets(flow, np.array([tau_c]), enc.c, G, order=3)
     p, v, a = ps.cen[0, 0] + flow.q, ps.cen[0, 1], ps.cen[0, 2]
     _, _, Phi = map_state(flow, tau_c, enc.c, G)

@@ -143,6 +143,18 @@ def centre_root(flow: ModeFlow, c: Array, row: GuardRow, tau_est: float) -> floa
     return tau
 
 
+def root_near(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float,
+              tol: float | None) -> float | str:
+    """The centre's root of ``row`` (:func:`centre_root`) if it lies after the phase start
+    and within ``tol`` (default 1e-6 (1 + tau_est)) of ``tau_est``, else the reason."""
+    tau_c = centre_root(flow, enc.c, row, tau_est)
+    if tol is None:
+        tol = 1e-6 + 1e-6 * tau_est
+    if not (tau_c > 0.0 and abs(tau_c - tau_est) < tol):
+        return f"centre crossing not found near tau = {tau_est:.6g} s"
+    return tau_c
+
+
 def _box(cen: Array, gen: Array, err: Array) -> tuple[Array, Array]:
     """Interval hull ``[lo, hi]`` (2,) of a single 2-D zonotope inflated by ``err``."""
     r = np.abs(gen).sum(-1) + err
@@ -199,11 +211,9 @@ def cross(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float,
     """
     m = enc.m
     G = enc.generators()
-    tau_c = centre_root(flow, enc.c, row, tau_est)
-    if tol is None:
-        tol = 1e-6 + 1e-6 * tau_est
-    if not (tau_c > 0.0 and abs(tau_c - tau_est) < tol):
-        return f"centre crossing not found near tau = {tau_est:.6g} s"
+    tau_c = root_near(flow, enc, row, tau_est, tol)
+    if isinstance(tau_c, str):
+        return tau_c
     ps = point_sets(flow, np.array([tau_c]), enc.c, G, order=3)
     p, Gp = ps.cen[0, 0] + flow.q, ps.gen[0, 0]
     v = ps.cen[0, 1]
