@@ -44,7 +44,15 @@ from numpy.typing import NDArray
 
 from ..sim.flow import ModeFlow
 from .affine import ABS, REL, cell_sets, map_state, point_sets
-from .events import Crossing, Enclosure, GuardRow, linear_crossing, root_near, switch_state
+from .events import (
+    Crossing,
+    Enclosure,
+    GuardRow,
+    guard_forms,
+    linear_crossing,
+    root_near,
+    switch_state,
+)
 from .result import GrazingError
 
 __all__ = ["cross_band", "slab_min"]
@@ -82,41 +90,6 @@ def slab_min(c0: Array, lin: Array, d: Array, a: Array, b: Array) -> Array:
     val = np.where(np.isfinite(val), val, -np.inf)
     best = c0 + val.max(axis=1)
     return np.where(empty, np.inf, best)
-
-
-def _forms(row: GuardRow, pc: Array, pg: Array, pe: Array, vc: Array, vg: Array,
-           ve: Array) -> tuple[Array, ...]:
-    """Per cell: g = g0 + gl . z + [g_lo, g_hi]; slope = s0 + sl . z + [s_lo, s_hi];
-    and an upper bound of ``|grad g|``."""
-    if not row.circle:
-        g0 = pc @ row.n - row.k
-        gl = np.einsum("k,nkg->ng", row.n, pg)
-        ge = float(np.hypot(*row.n)) * pe
-        s0 = vc @ row.n
-        sl = np.einsum("k,nkg->ng", row.n, vg)
-        se = float(np.hypot(*row.n)) * ve
-        gn = np.full(len(pc), float(np.hypot(*row.n)))
-        return g0, gl, -ge, ge, s0, sl, -se, se, gn
-    w = pc - row.c
-    ext_p = np.hypot(pg[:, 0], pg[:, 1]).sum(-1)
-    ext_v = np.hypot(vg[:, 0], vg[:, 1]).sum(-1)
-    wn = np.hypot(w[:, 0], w[:, 1])
-    g0 = (w * w).sum(-1) - row.r * row.r
-    gl = 2.0 * np.einsum("nk,nkg->ng", w, pg)
-    cross_p = 2.0 * (wn + ext_p) * pe + pe * pe
-    g_lo, g_hi = -cross_p, ext_p * ext_p + cross_p
-    s0 = 2.0 * (w * vc).sum(-1)
-    sl = 2.0 * (np.einsum("nk,nkg->ng", vc, pg) + np.einsum("nk,nkg->ng", w, vg))
-    M = np.einsum("nki,nkj->nij", pg, vg)
-    Ms = 0.5 * (M + np.swapaxes(M, 1, 2))
-    dg = np.einsum("nii->ni", Ms)
-    off = np.abs(Ms).sum((1, 2)) - np.abs(dg).sum(-1)
-    vn = np.hypot(vc[:, 0], vc[:, 1])
-    e = (wn + ext_p) * ve + (vn + ext_v) * pe + pe * ve
-    s_lo = 2.0 * (np.minimum(dg, 0.0).sum(-1) - off - e)
-    s_hi = 2.0 * (np.maximum(dg, 0.0).sum(-1) + off + e)
-    gn = 2.0 * (wn + ext_p + pe)
-    return g0, gl, g_lo, g_hi, s0, sl, s_lo, s_hi, gn
 
 
 def cross_band(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float,
@@ -159,7 +132,7 @@ def cross_band(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float,
         h = np.diff(grid)
         d[:, m + 4] = 0.5 * h  # T.u + h mu / 2 = tau_mid - tau_c - sigma
         tmid = 0.5 * (grid[:-1] + grid[1:]) - tau_c
-        g0, gl, g_lo, g_hi, s0, sl, s_lo, s_hi, gn = _forms(
+        g0, gl, g_lo, g_hi, s0, sl, s_lo, s_hi, gn = guard_forms(
             row, cs.pos_c, cs.pos_g, cs.pos_err, cs.vel_c, cs.vel_g, cs.vel_err)
         inf = np.full(n, np.inf)
         slack_g = REL * (np.abs(g0) + np.abs(gl).sum(-1)) + ABS

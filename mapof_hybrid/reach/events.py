@@ -44,7 +44,7 @@ from .affine import ABS, REL, CellSets, cell_sets, coefficients, map_state, poin
 from .result import GrazingError
 
 __all__ = ["Crossing", "Enclosure", "GuardRow", "cross", "expire", "linear_crossing",
-           "slope_range", "switch_state"]
+           "guard_forms", "root_near", "slope_range", "switch_state"]
 
 Array = NDArray[np.float64]
 
@@ -167,36 +167,55 @@ def _imul(a: tuple[float, float], b: tuple[float, float]) -> tuple[float, float]
 
 
 def slope_range(row: GuardRow, cs: CellSets) -> tuple[float, float]:
-    """Range of ``d g / dt`` over every start and every step of ``cs`` (sound).
+    """Range of ``d g / dt`` over every start and every step of ``cs`` (sound): the
+    slope's forms of :func:`guard_forms` over the whole factor box, so the correlation
+    of position and velocity within the set is kept (a product of their interval hulls
+    is far wider along a window the set moves through)."""
+    f = guard_forms(row, cs.pos_c, cs.pos_g, cs.pos_err, cs.vel_c, cs.vel_g, cs.vel_err)
+    s0, sl, s_lo, s_hi = f[4], f[5], f[6], f[7]
+    lin = np.abs(sl).sum(-1)
+    return float((s0 - lin + s_lo).min()), float((s0 + lin + s_hi).max())
 
-    A line: ``n . xi'``, exact over each velocity zonotope. A circle: ``2 (xi - c) . xi'``
-    with position and velocity zonotopes sharing their factors ``u``:
-    ``2 [w_c . v_c + (G_p^T v_c + G_v^T w_c) . u + u^T G_p^T G_v u]`` plus the two
-    chord errors, the quadratic term bounded entrywise (its diagonal by sign), so the
-    correlation of position and velocity within the set is kept (a product of their
-    interval hulls is far wider along a window the set moves through).
+
+def guard_forms(row: GuardRow, pc: Array, pg: Array, pe: Array, vc: Array, vg: Array,
+           ve: Array) -> tuple[Array, ...]:
+    """Per cell of a grid, the guard and its slope as linear forms of the cell's factors
+    ``z`` plus bounded nonlinear terms: ``g = g0 + gl . z + [g_lo, g_hi]``,
+    ``dg/dt = s0 + sl . z + [s_lo, s_hi]``, and an upper bound ``gn`` of ``|grad g|``.
+
+    A line: exact forms plus the chord errors. A circle: ``|G z|^2`` in
+    ``[0, (sum |g_i|)^2]``; the slope ``2 (xi - c) . xi'`` with position and velocity
+    sharing their factors, the quadratic term bounded entrywise (its diagonal by sign).
     """
     if not row.circle:
-        mid = cs.vel_c @ row.n
-        rr = np.abs(np.einsum("k,nkg->ng", row.n, cs.vel_g)).sum(-1) + cs.vel_err
-        lo, hi = mid - rr, mid + rr
-    else:
-        w, v = cs.pos_c - row.c, cs.vel_c
-        Gp, Gv = cs.pos_g, cs.vel_g
-        mid = (w * v).sum(-1)
-        lin = np.abs(np.einsum("nk,nkg->ng", v, Gp) + np.einsum("nk,nkg->ng", w, Gv)).sum(-1)
-        M = np.einsum("nki,nkj->nij", Gp, Gv)
-        Ms = 0.5 * (M + np.swapaxes(M, 1, 2))
-        dg = np.einsum("nii->ni", Ms)
-        off = np.abs(Ms).sum((1, 2)) - np.abs(dg).sum(-1)
-        q_lo = np.minimum(dg, 0.0).sum(-1) - off
-        q_hi = np.maximum(dg, 0.0).sum(-1) + off
-        wmax = np.hypot(w[:, 0], w[:, 1]) + np.hypot(Gp[:, 0], Gp[:, 1]).sum(-1)
-        vmax = np.hypot(v[:, 0], v[:, 1]) + np.hypot(Gv[:, 0], Gv[:, 1]).sum(-1)
-        e = wmax * cs.vel_err + vmax * cs.pos_err + cs.pos_err * cs.vel_err
-        lo = 2.0 * (mid - lin + q_lo - e)
-        hi = 2.0 * (mid + lin + q_hi + e)
-    return float(lo.min()), float(hi.max())
+        g0 = pc @ row.n - row.k
+        gl = np.einsum("k,nkg->ng", row.n, pg)
+        ge = float(np.hypot(*row.n)) * pe
+        s0 = vc @ row.n
+        sl = np.einsum("k,nkg->ng", row.n, vg)
+        se = float(np.hypot(*row.n)) * ve
+        gn = np.full(len(pc), float(np.hypot(*row.n)))
+        return g0, gl, -ge, ge, s0, sl, -se, se, gn
+    w = pc - row.c
+    ext_p = np.hypot(pg[:, 0], pg[:, 1]).sum(-1)
+    ext_v = np.hypot(vg[:, 0], vg[:, 1]).sum(-1)
+    wn = np.hypot(w[:, 0], w[:, 1])
+    g0 = (w * w).sum(-1) - row.r * row.r
+    gl = 2.0 * np.einsum("nk,nkg->ng", w, pg)
+    cross_p = 2.0 * (wn + ext_p) * pe + pe * pe
+    g_lo, g_hi = -cross_p, ext_p * ext_p + cross_p
+    s0 = 2.0 * (w * vc).sum(-1)
+    sl = 2.0 * (np.einsum("nk,nkg->ng", vc, pg) + np.einsum("nk,nkg->ng", w, vg))
+    M = np.einsum("nki,nkj->nij", pg, vg)
+    Ms = 0.5 * (M + np.swapaxes(M, 1, 2))
+    dg = np.einsum("nii->ni", Ms)
+    off = np.abs(Ms).sum((1, 2)) - np.abs(dg).sum(-1)
+    vn = np.hypot(vc[:, 0], vc[:, 1])
+    e = (wn + ext_p) * ve + (vn + ext_v) * pe + pe * ve
+    s_lo = 2.0 * (np.minimum(dg, 0.0).sum(-1) - off - e)
+    s_hi = 2.0 * (np.maximum(dg, 0.0).sum(-1) + off + e)
+    gn = 2.0 * (wn + ext_p + pe)
+    return g0, gl, g_lo, g_hi, s0, sl, s_lo, s_hi, gn
 
 
 def cross(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float,
