@@ -62,7 +62,9 @@ from ..sim.flow import ModeFlow, mode_flow
 from ..sim.trajectory import HybridTrajectory, Termination
 from .affine import ABS, REL, CellSets, cell_sets, dist_lower, dist_upper, line_range, point_sets
 from .band import cross_band
+from .cut import Cut, circle_constraint, cut, line_constraint
 from .events import Enclosure, GuardRow, cross, expire
+from .proposal import Run, Sim, continued, sampled
 from .result import BoxBound
 from .zonetable import ALL, Rows, rows_of
 
@@ -127,16 +129,24 @@ class _Phase:
 
     def __init__(self, rows: Rows, flow: ModeFlow, enc: Enclosure, mode: int,
                  dz: dict[int, float], zetas: Array, eta: Array, tol_pos: float,
-                 guard: tuple[int, int] | None = None) -> None:
+                 known: tuple[tuple[int, int, bool], ...] = ()) -> None:
         self.rows, self.flow, self.enc, self.mode, self.dz = rows, flow, enc, mode, dz
         self.G = enc.generators()
-        # the guard just crossed: every start sits on it at elapsed 0 and leaves it to
-        # the side ``sign`` while the slope keeps its sign (up to ``tau_g``)
-        self.guard = None if guard is None else (guard[0], guard[1],
-                                                 self._leave_time(guard[0], guard[1]))
-        self.G = enc.generators()
+        # rows whose sign every start of the set has at elapsed 0: the guard just crossed
+        # (every start sits on it and leaves it to the side ``sign``) and the rows a fork
+        # cut the set by (every start of the branch is on the side ``sign``); the sign
+        # holds while the row's slope keeps it (up to ``tau_g``)
+        # (a row marked ``persistent`` keeps its sign for the whole phase: a line through
+        # the equilibrium of an overdamped mode entered at rest, :func:`_fork`)
+        self.known = tuple((k, sgn, math.inf if keep else self._leave_time(k, sgn))
+                           for k, sgn, keep in known)
         self.zetas, self.eta, self.tol_pos = zetas, eta, tol_pos
         self._dmin: dict[frozenset[tuple[int, int]], float] = {}
+
+    def apply_known(self, S: NDArray[np.int8], b: Array) -> None:
+        """Set the known rows' signs in ``S`` (N, K) on the steps ending by ``b`` (N,)."""
+        for k, sgn, tau_g in self.known:
+            S[(b <= tau_g) & (S[:, k] == 0), k] = sgn
 
     def dmin(self, poss: frozenset[tuple[int, int]]) -> float:
         """Smallest dwell among the zones ``poss`` allows other than the mode (inf: none)."""
@@ -199,9 +209,7 @@ class _Phase:
         ps = point_sets(self.flow, tau, self.enc.c, self.G)
         cs = cell_sets(self.flow, ps)
         S = self.signs(cs.pos_c, cs.pos_g, cs.pos_err)
-        if self.guard is not None:
-            k, sgn, tau_g = self.guard
-            S[(cs.b <= tau_g) & (S[:, k] == 0), k] = sgn
+        self.apply_known(S, cs.b)
         bits = (S.astype(np.int64) + 1) @ (3 ** np.arange(S.shape[1], dtype=np.int64) % (2**62))
         uniq, first, inv = np.unique(bits, return_index=True, return_inverse=True)
         dm = np.array([self.dmin(self.rows.possible(tuple(int(x) for x in S[i])))
@@ -423,7 +431,12 @@ class _Ctx:
     eta: Array
     lo: Array
     hi: Array
+    cols: list[int]  # the start coordinates the box is wide in (its first factors)
     budget: list[int]  # branches still allowed (a shared counter)
+
+    @property
+    def n_w(self) -> int:
+        return len(self.cols)
 
 
 @dataclass(frozen=True)
@@ -444,7 +457,7 @@ def _run(tr: HybridTrajectory, sc: Scenario, gains: Gains, geometry: Geometry,
     flows = _flows(gains, geometry, sc, reading)
     zetas, eta = np.asarray(sc.zetas, dtype=float).reshape(-1, 2), np.asarray(sc.eta)
     ctx = _Ctx(sc, gains, geometry, dwell, rules, reading, horizon, tol_pos, tol_vel, rows,
-               flows, zetas, eta, lo, hi, [MAX_BRANCHES - 1])
+               flows, zetas, eta, lo, hi, cols, [MAX_BRANCHES - 1])
     acc = _Acc()
     if tr.termination not in (Termination.TARGET_REACHED, Termination.HORIZON):
         raise _Undecided(f"centre run ended by {tr.termination.value}", enc)
@@ -458,7 +471,9 @@ def _run(tr: HybridTrajectory, sc: Scenario, gains: Gains, geometry: Geometry,
     mode, obs = next(iter(poss0))
     if mode != 1 and len(poss0) != 1:
         raise _Undecided("active obstacle of the start box not certified", enc)
-    out = _follow(ctx, tr, 0, enc, mode, obs, False, True, None, acc, False)
+    n = len(cols)
+    out = _follow(ctx, tr, 0, enc, mode, obs, False, True, (), acc, False,
+                  _Starts(np.zeros(n), np.eye(n)))
     ub = out.ub if math.isfinite(out.ub) else None
     if ub is not None:
         ub = max(ub, out.lb)
@@ -466,64 +481,197 @@ def _run(tr: HybridTrajectory, sc: Scenario, gains: Gains, geometry: Geometry,
                     reason=out.reason)
 
 
-def _witness(ctx: _Ctx, tr: HybridTrajectory, i: int, to: tuple[int, int]
-             ) -> HybridTrajectory | None:
-    """A run whose first ``i`` switches are ``tr``'s and whose switch ``i`` goes to
-    ``to``: batch-kernel runs of the box's corners, edge midpoints and seeded random
-    starts, then of boxes 2, 4 and 8 times as wide around its centre (a start outside the
-    box only proposes the branch's sequence; every check is made on the box's
-    enclosure). None if no run takes the branch."""
+@dataclass(frozen=True)
+class _Starts:
+    """The starts a branch follows: box offsets ``u = u0 + M w``, ``w in [-1, 1]^n``
+    (the enclosure's first ``n`` factors; a fork's cuts re-parameterise them)."""
+
+    u0: Array
+    M: Array
+
+    def then(self, c: Cut) -> _Starts:
+        return _Starts(self.u0 + self.M @ c.w0, self.M @ c.M)
+
+
+def _sim(ctx: _Ctx) -> Sim:
+    return Sim(ctx.sc, ctx.gains, ctx.geometry, ctx.dwell, ctx.rules, ctx.reading,
+               ctx.horizon, ctx.tol_pos, ctx.tol_vel)
+
+
+def _witness(ctx: _Ctx, tr: Run, i: int, to: tuple[int, int] | None, sp: _Starts,
+             sub: Enclosure, mode: int) -> Run | None:
+    """A run proposing the branch of switch ``i`` to ``to`` (``None``: the branch that
+    keeps ``mode``), :mod:`.proposal`: batch-kernel runs of the branch's own starts (the
+    centre and corners of its parameter set, seeded random ones), the run continued from
+    the branch enclosure's centre at the switch (``sub``), then runs of the box's
+    corners, edge midpoints and random starts, then of boxes 2, 4 and 8 times as wide
+    around its centre. None if none takes the branch."""
     from itertools import product
 
-    from ..model.params import check_scenario
-
-    want = [(int(e.to_mode), int(e.obstacle)) for e in tr.events[:i]] + [to]
+    sim = _sim(ctx)
     mid, half = 0.5 * (ctx.lo + ctx.hi), 0.5 * (ctx.hi - ctx.lo)
-    rng = np.random.default_rng(i * 7919 + 17 * to[0] + to[1])
+    cols = ctx.cols
+    rng = np.random.default_rng(i * 7919 + (0 if to is None else 17 * to[0] + to[1]))
+    n = len(cols)
+    W = np.vstack([np.zeros(n), 0.9 * np.array(list(product((-1.0, 1.0), repeat=n))),
+                   rng.uniform(-1.0, 1.0, (24, n))])
+    own = []
+    for w in W:
+        p = mid.copy()
+        p[cols] += half[cols] * (sp.u0 + sp.M @ w)
+        own.append(p)
+    got: Run | None = sampled(sim, tr, i, to, [own])
+    if got is None:
+        got = continued(sim, tr, i, sub.c, sub.t, mode, to)
+    if got is not None:
+        return got
+    tries: list[list[Array]] = []
     for grow in (1.0, 2.0, 4.0, 8.0):
         lo, hi = mid - grow * half, mid + grow * half
         sides = [sorted({float(a), float(b), float(0.5 * (a + b))})
                  for a, b in zip(lo, hi, strict=True)]
-        pts = [np.array(p) for p in product(*sides)] + list(lo + (hi - lo) * rng.random(
-            (32, 4)))
-        scs = []
-        for p in pts:
-            cand = replace(ctx.sc, start=(float(p[0]), float(p[1])),
-                           start_velocity=(float(p[2]), float(p[3])))
-            try:
-                check_scenario(cand, ctx.geometry)
-            except ParameterError:
-                continue  # inside a security disk: not a run
-            scs.append(cand)
-        for r in simulate_batch(scs, ctx.gains, ctx.geometry, ctx.dwell, full=True,
-                                reading=ctx.reading, rules=ctx.rules, horizon=ctx.horizon,
-                                tol_pos=ctx.tol_pos, tol_vel=ctx.tol_vel):
-            got = [(int(e.to_mode), int(e.obstacle)) for e in r.events[:i + 1]]
-            if got == want and r.termination in (Termination.TARGET_REACHED,
-                                                 Termination.HORIZON):
-                return r.trajectory
-    return None
+        tries.append([np.array(p) for p in product(*sides)] + list(
+            lo + (hi - lo) * rng.random((32, 4))))
+    return sampled(sim, tr, i, to, tries)
 
 
-def _branch(ctx: _Ctx, tr: HybridTrajectory, i: int, enc: Enclosure,
-            poss: frozenset[tuple[int, int]], from_rep: bool, guard: tuple[int, int] | None,
-            acc: _Acc, reason: str) -> _Outcome:
-    """Follow every (zone, obstacle) of ``poss`` from switch ``i`` (each on the whole
-    enclosure: the states of the starts that take it are among them); combine."""
+def _cut_by(ctx: _Ctx, enc: Enclosure, sp: _Starts, rows_: list[int],
+            signs: tuple[int, ...] | list[int], margin: float
+            ) -> tuple[Enclosure, _Starts] | None:
+    """``enc`` cut to the starts on the side ``signs`` of each row (:mod:`.cut`);
+    ``None`` if no start is."""
+    R = ctx.rows
+    sub = enc
+    for r, sgn in zip(rows_, signs, strict=True):
+        if R.is_line[r]:
+            a, beta = line_constraint(sub, ctx.n_w, R.n[r], float(R.k[r]), sgn, margin)
+        else:
+            a, beta = circle_constraint(sub, ctx.n_w, R.c[r], float(R.r[r]), sgn, margin)
+        ct = cut(sub, ctx.n_w, a, beta)
+        if ct is None:
+            return None
+        sub, sp = ct.enclosure, sp.then(ct)
+    return sub, sp
+
+
+def _fork(ctx: _Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
+          crossed: tuple[int, int] | None, mode: int, obs: int, from_rep: bool,
+          dz: dict[int, float], tau_lo: float, tau_hi: float, margin: float, acc: _Acc,
+          why: str, sp: _Starts, first: bool) -> _Outcome:
+    """Follow every branch of a switch whose zone differs inside the box.
+
+    ``enc``: every start's state at its own switch (a crossing of row ``crossed[0]`` to
+    the side ``crossed[1]``, or a dwell expiry: ``crossed`` None), ``sv`` the rows' signs
+    there (0: not certified). The rows left uncertain must be lines; each completion of
+    their signs gives one (zone, obstacle), and the starts of each are cut out by the
+    line signs the completions of that zone share (:mod:`.cut`). A branch into another
+    zone switches (its dwell elapsed for every start); a branch that keeps the mode
+    continues it from the switch instant (no dwell left pending at a crossing; at an
+    expiry the clock is the same for every start, the dwells are shifted by it). Lower
+    bounds meet, upper bounds join; ``why`` when something is not of this form.
+    """
+    from itertools import product
+
+    rows = ctx.rows
+    free = [r for r in range(len(sv)) if sv[r] == 0]
+    groups: dict[tuple[int, int], list[tuple[int, ...]]] = {}
+    cuttable = bool(free) and len(free) <= 3
+    if cuttable:
+        for comb in product((-1, 1), repeat=len(free)):
+            if _cut_by(ctx, enc, sp, free, comb, margin) is None:
+                continue  # no start of the box has these signs
+            full = sv.copy()
+            full[free] = comb
+            p = rows.possible(tuple(int(x) for x in full))
+            if not p:
+                continue  # signs no position has (the zone reading allows no zone)
+            if len(p) != 1:
+                cuttable = False
+                break
+            (z, j), = p
+            groups.setdefault((z, j if z != 1 else -1), []).append(comb)
+    plans: list[tuple[int, int, bool, Enclosure, _Starts, tuple[tuple[int, int, bool], ...],
+                      dict[int, float] | None]] = []
+    if not cuttable:
+        # a circle's sign (or too many lines) decides the branch: no cut; every switch
+        # branch is followed on the whole enclosure (the starts that take it are among
+        # its states), a branch keeping the mode is not
+        poss = rows.possible(tuple(int(x) for x in sv))
+        lim = tau_lo - DT if crossed is not None else tau_lo + DT
+        if (poss == ALL or any(z == mode or z not in (1, 2, 3, 4) or dz[z] > lim
+                               for z, _ in poss)):
+            raise _Undecided(why, enc)
+        known0 = () if crossed is None else ((*crossed, False),)
+        plans = [(z, j, False, enc, sp, known0, None) for z, j in sorted(poss)]
+        groups = {}
+    for (z, j), combs in sorted(groups.items()):
+        stay = z == mode and (z == 1 or j == obs)
+        if z == mode and not stay:
+            raise _Undecided(f"{why}; the active obstacle changes within mode {z}", enc)
+        if z not in (1, 2, 3, 4):
+            raise _Undecided(why, enc)
+        # cut the branch's starts out by the row signs its completions share
+        shared = [(r, combs[0][col]) for col, r in enumerate(free)
+                  if len({c[col] for c in combs}) == 1]
+        got = _cut_by(ctx, enc, sp, [r for r, _ in shared], [g for _, g in shared],
+                      margin)
+        if got is None:
+            continue  # no start of the box takes this branch
+        sub, spb = got
+        # at rest in the first phase of an overdamped mode every start moves along a
+        # ray from its mode's equilibrium: a line through it keeps each start's sign
+        flow = ctx.flows[(mode, obs if mode != 1 else -1)]
+        rays = (first and stay and bool(np.all(ctx.lo[2:] == 0.0) and np.all(ctx.hi[2:] == 0.0))
+                and flow.d * flow.d >= flow.s)
+        known = ([] if crossed is None else [(*crossed, False)]) + [
+            (r, g, rays and bool(rows.is_line[r]) and abs(float(rows.n[r] @ flow.q - rows.k[r]))
+             <= 1e-9 * (1.0 + abs(float(rows.k[r])))) for r, g in shared]
+        if stay:
+            if crossed is None:  # at an expiry every start's clock reads tau_hi
+                dz0 = {zz: (math.inf if zz == mode else max(0.0, d - tau_hi))
+                       for zz, d in dz.items()}
+            elif all(d <= tau_lo - DT or d == math.inf for zz, d in dz.items()
+                     if zz != mode):
+                dz0 = {zz: (math.inf if zz == mode else 0.0) for zz in dz}
+            else:
+                raise _Undecided(f"{why}; a dwell is still running in the branch that "
+                                 f"keeps mode {mode}", enc)
+        else:
+            lim = tau_lo - DT if crossed is not None else tau_lo + DT
+            if dz[z] > lim:
+                raise _Undecided(why, enc)
+            dz0 = None
+        plans.append((z, j, stay, sub, spb, tuple(known), dz0))
+    if not plans:
+        raise _Undecided(f"{why}; no branch holds a start", enc)
+    if ctx.budget[0] < len(plans) - 1:
+        raise _Undecided(f"{why}; more branches than allowed", enc)
+    ctx.budget[0] -= len(plans) - 1
     ev = tr.events[i]
-    if ctx.budget[0] < len(poss) - 1 or any(z not in (1, 2, 3, 4) for z, _ in poss):
-        raise _Undecided(reason, enc)
-    ctx.budget[0] -= len(poss) - 1
     outs = []
-    for z, j in sorted(poss):
-        run = tr if (z, j) == (int(ev.to_mode), int(ev.obstacle)) else _witness(
-            ctx, tr, i, (z, j))
+    for z, j, stay, sub_b, sp_b, known_b, dz_b in plans:
+        own = not stay and (z, j) == (int(ev.to_mode), int(ev.obstacle) if z != 1 else -1)
+        run: Run | None = tr
+        if not (own and len(plans) == 1):
+            run = _witness(ctx, tr, i, None if stay else (z, j), sp_b, sub_b, mode)
         if run is None:
-            raise _Undecided(f"{reason}; no start of the box found taking its branch to "
-                             f"mode {z}", enc)
-        sub = _Acc(acc.lb, math.inf, acc.alive)
-        outs.append(_follow(ctx, run, i + 1, enc, z, j, from_rep, False, guard, sub,
-                            run is not tr))
+            where = f"keeping mode {mode}" if stay else f"to mode {z}"
+            raise _Undecided(f"{why}; no start of the box found taking its branch {where}",
+                             sub_b)
+        a_b = _Acc(acc.lb, math.inf, acc.alive)
+        if stay:
+            # the elapsed time of the run's next switch counts from the fork: at an
+            # expiry, the run's own clock start plus the dwell; at a crossing, about the
+            # branch centre's crossing (a loose estimate: the root is found anew)
+            if crossed is None:
+                t0 = (run.events[i - 1].t if i > 0 else 0.0) + tau_hi
+            else:
+                t0 = sub_b.t
+            outs.append(_follow(ctx, run, i, sub_b, mode, obs, from_rep, first, known_b,
+                                a_b, True, sp_b, t_prev=t0, dz0=dz_b))
+        else:
+            outs.append(_follow(ctx, run, i + 1, sub_b, z, j, mode == 4, False, known_b,
+                                a_b, run is not tr or sub_b is not enc, sp_b))
     # every start takes one branch: lower bounds meet, upper bounds join
     lb = min([acc.lb, *(o.lb for o in outs)])
     ub_b = max(o.ub for o in outs)
@@ -532,13 +680,17 @@ def _branch(ctx: _Ctx, tr: HybridTrajectory, i: int, enc: Enclosure,
                     next((o.reason for o in outs if o.reason), ""))
 
 
-def _follow(ctx: _Ctx, tr: HybridTrajectory, i0: int, enc: Enclosure, mode: int, obs: int,
-            from_rep: bool, first: bool, guard: tuple[int, int] | None, acc: _Acc,
-            loose: bool) -> _Outcome:
-    """Follow ``tr``'s switches from index ``i0`` (the enclosure is at switch ``i0 - 1``).
+def _follow(ctx: _Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
+            from_rep: bool, first: bool, known: tuple[tuple[int, int, bool], ...], acc: _Acc,
+            loose: bool, sp: _Starts, t_prev: float | None = None,
+            dz0: dict[int, float] | None = None) -> _Outcome:
+    """Follow ``tr``'s switches from index ``i0`` (the enclosure is at switch ``i0 - 1``,
+    or, with ``t_prev``, at a fork that kept the mode, centre time ``t_prev``, dwells
+    ``dz0``).
 
     ``loose``: ``tr`` is another start's run proposing this branch, so its switch times
     are estimates for the enclosure's centre (Newton from them; every check still holds).
+    ``known``: rows whose sign every start has at the enclosure (:class:`_Phase`).
     """
     rows, flows, zetas, eta = ctx.rows, ctx.flows, ctx.zetas, ctx.eta
     dwell, rules, horizon = ctx.dwell, ctx.rules, ctx.horizon
@@ -549,15 +701,18 @@ def _follow(ctx: _Ctx, tr: HybridTrajectory, i0: int, enc: Enclosure, mode: int,
     try:
         for i in range(i0, len(events)):
             ev = events[i]
+            to = (int(ev.to_mode), int(ev.obstacle))
             obs_used = obs if mode != 1 else -1
             flow = flows[(mode, obs_used)]
-            dz = _dwell_table(mode, from_rep, first, dwell, rules)
-            ph = _Phase(rows, flow, enc, mode, dz, zetas, eta, ctx.tol_pos, guard)
+            dz = dz0 if dz0 is not None else _dwell_table(mode, from_rep, first, dwell,
+                                                            rules)
+            ph = _Phase(rows, flow, enc, mode, dz, zetas, eta, ctx.tol_pos, known)
             t_hi0 = enc.t + enc.t_span
             # elapsed time since the run's own previous switch
-            tau_est = ev.t - (events[i - 1].t if i > 0 else 0.0)
+            prev = t_prev if t_prev is not None else (events[i - 1].t if i > 0 else 0.0)
+            tau_est = ev.t - prev
             tol = 0.25 * tau_est + 1e-3 if loose else None
-            d_to = dz[int(ev.to_mode)]
+            d_to = dz[to[0]]
             if not first and 0 < d_to < math.inf and abs(tau_est - d_to) < 1e-7:
                 # dwell expiry at the fixed elapsed time d_to
                 ph.scan(0.0, d_to - 10 * DT, acc, t_hi0, horizon)
@@ -570,14 +725,14 @@ def _follow(ctx: _Ctx, tr: HybridTrajectory, i0: int, enc: Enclosure, mode: int,
                 pc, pg = ps.pos(flow.q)
                 margin = 1e-6 + 1e-8 * float(ps.norm[0, 1])
                 S = ph.signs(pc, pg, np.zeros(1), margin)
+                ph.apply_known(S, np.array([d_to]))
                 poss = rows.possible(tuple(int(x) for x in S[0]))
-                if poss != frozenset({(int(ev.to_mode), int(ev.obstacle))}):
+                if poss != frozenset({to}):
                     why = (f"zone at the dwell expiry t = {ev.t:.4g} s not certified for the "
                            f"whole box")
-                    if poss == ALL or any(z == mode for z, _ in poss):
-                        raise _Undecided(why, enc)
-                    return _branch(ctx, tr, i, nxt, poss, mode == 4, None, acc, why)
-                guard = None
+                    return _fork(ctx, tr, i, nxt, S[0], None, mode, obs, from_rep, dz,
+                                 d_to, d_to, margin, acc, why, sp, first)
+                known = ()
             else:
                 seg = next(s for s in tr.segments if s.t0 <= ev.t <= s.t1)
                 xi_sw, v_sw = (a[0] for a in seg.state(np.array([ev.t])))
@@ -591,7 +746,9 @@ def _follow(ctx: _Ctx, tr: HybridTrajectory, i0: int, enc: Enclosure, mode: int,
                 ph.scan(0.0, res.tau_lo, acc, t_hi0, horizon)
                 cs = cell_sets(flow, point_sets(flow, np.array([res.tau_lo, res.tau_hi]),
                                                 enc.c, ph.G))
-                S = ph.signs(cs.pos_c, cs.pos_g, cs.pos_err, 1e-9)[0]
+                S = ph.signs(cs.pos_c, cs.pos_g, cs.pos_err, 1e-9)
+                ph.apply_known(S, cs.b)
+                S = S[0]
                 acc.lb = min(acc.lb, float(dist_lower(zetas, cs.pos_c, cs.pos_g,
                                                       cs.pos_err).min()))
                 # before: any state of the window; after: the zone is read 1e-9 s after
@@ -604,39 +761,40 @@ def _follow(ctx: _Ctx, tr: HybridTrajectory, i0: int, enc: Enclosure, mode: int,
                 pre[k], post[k] = -res.slope_sign, res.slope_sign
                 p_pre = rows.possible(tuple(int(x) for x in pre))
                 p_post = rows.possible(tuple(int(x) for x in post))
-                want = frozenset({(int(ev.to_mode), int(ev.obstacle))})
+                want = frozenset({to})
                 if ph.dmin(p_pre) <= res.tau_hi + DT:
                     raise _Undecided(f"switch at t = {ev.t:.4g} s: zone before the crossing "
                                      f"could switch earlier", enc)
-                if p_post != want or dz[int(ev.to_mode)] > res.tau_lo - DT:
+                if p_post != want or dz[to[0]] > res.tau_lo - DT:
                     why = (f"switch at t = {ev.t:.4g} s: zone after the crossing or its "
                            f"dwell not the same for the whole box")
-                    if (p_post == ALL or any(z == mode for z, _ in p_post)
-                            or any(dz[z] > res.tau_lo - DT for z, _ in p_post)):
-                        raise _Undecided(why, enc)
-                    return _branch(ctx, tr, i, res.enclosure, p_post, mode == 4,
-                                   (k, res.slope_sign), acc, why)
+                    return _fork(ctx, tr, i, res.enclosure, post, (k, res.slope_sign), mode,
+                                 obs, from_rep, dz, res.tau_lo, res.tau_hi, 1e-6, acc, why,
+                                 sp, first)
                 nxt = res.enclosure
-                guard = (k, res.slope_sign)
+                known = ((k, res.slope_sign, False),)
             from_rep = mode == 4
-            mode, obs = int(ev.to_mode), int(ev.obstacle)
+            mode, obs = to
             first = False
             enc = nxt
-        return _tail(ctx, enc, mode, obs, from_rep, first, guard, acc)
+            t_prev, dz0 = None, None
+        return _tail(ctx, enc, mode, obs, from_rep, first, known, acc, dz0)
     except _Undecided as u:
         u.ub = acc.ub if math.isfinite(acc.ub) else None
         raise
 
 
 def _tail(ctx: _Ctx, enc: Enclosure, mode: int, obs: int, from_rep: bool, first: bool,
-          guard: tuple[int, int] | None, acc: _Acc) -> _Outcome:
+          known: tuple[tuple[int, int, bool], ...], acc: _Acc,
+          dz0: dict[int, float] | None = None) -> _Outcome:
     """The last phase: until the mode-1 energy certifies the tail, or the horizon."""
     gains, geometry, horizon = ctx.gains, ctx.geometry, ctx.horizon
     zetas, eta = ctx.zetas, ctx.eta
     obs_used = obs if mode != 1 else -1
     flow = ctx.flows[(mode, obs_used)]
-    dz = _dwell_table(mode, from_rep, first, ctx.dwell, ctx.rules)
-    ph = _Phase(ctx.rows, flow, enc, mode, dz, zetas, eta, ctx.tol_pos, guard)
+    dz = dz0 if dz0 is not None else _dwell_table(mode, from_rep, first, ctx.dwell,
+                                                    ctx.rules)
+    ph = _Phase(ctx.rows, flow, enc, mode, dz, zetas, eta, ctx.tol_pos, known)
     t_hi0 = enc.t + enc.t_span
     t_lo0 = enc.t - enc.t_span
     a, chunk = 0.0, 1.0
