@@ -1,0 +1,64 @@
+"""reach.proposal: runs that propose a branch's sequence.
+
+Independent reference: the exact run itself. A run continued from its own state at a
+switch (the new mode's dwell clock started there) must repeat the rest of that run.
+"""
+
+import numpy as np
+import pytest
+
+from mapof_hybrid.model import paper
+from mapof_hybrid.model.geometry import Reading
+from mapof_hybrid.model.supervisor import Rules
+from mapof_hybrid.reach.proposal import Sim, continued, sampled
+from mapof_hybrid.sim import simulate
+
+P = (paper.GAINS, paper.GEOMETRY, paper.DWELL)
+
+
+def _sim(sc, rules):
+    return Sim(sc, *P, Rules(rules), Reading.CORRECTED, 60.0, 0.05, 0.05)
+
+
+@pytest.mark.parametrize("rules", ["corollary", "theorem", "prompt"])
+def test_a_run_continued_from_its_first_switch_repeats_itself(rules):
+    sc = paper.SCENARIO_2.with_start((-5.0, 2.0))
+    tr = simulate(sc, *P, rules=rules)
+    e = tr.events[0]
+    assert int(e.from_mode) == 1  # the clock of the new mode starts at this switch
+    xi, v = (a[0] for a in next(s for s in tr.segments if s.t0 <= e.t <= s.t1).state(
+        np.array([e.t])))
+    got = continued(_sim(sc, rules), tr, 0, np.concatenate([xi, v]), e.t, 1,
+                    (int(e.to_mode), int(e.obstacle)))
+    assert got is not None
+    assert [(int(a.to_mode), a.obstacle) for a in got.events] == [
+        (int(a.to_mode), a.obstacle) for a in tr.events]
+    assert np.allclose([a.t for a in got.events], [a.t for a in tr.events], atol=1e-4)
+    # its segments give the run's states after the switch
+    t = 0.5 * (tr.events[0].t + tr.events[1].t)
+    seg = next(s for s in got.segments if s.t0 <= t <= s.t1)
+    ref = next(s for s in tr.segments if s.t0 <= t <= s.t1)
+    assert np.allclose(seg.state(np.array([t]))[0], ref.state(np.array([t]))[0], atol=1e-3)
+
+
+def test_a_continued_run_in_another_mode_is_refused():
+    sc = paper.SCENARIO_2.with_start((-5.0, 2.0))
+    tr = simulate(sc, *P, rules="corollary")
+    e = tr.events[0]
+    xi, v = (a[0] for a in tr.segments[0].state(np.array([e.t])))
+    other = 3 if int(e.to_mode) == 2 else 2
+    assert continued(_sim(sc, "corollary"), tr, 0, np.concatenate([xi, v]), e.t, 1,
+                     (other, int(e.obstacle))) is None
+
+
+def test_sampled_finds_the_start_that_takes_a_branch():
+    sc = paper.SCENARIO_2
+    a, b = (-5.0, 5.0, 0.0, 0.0), (-5.0, 5.3, 0.0, 0.0)  # two sides of a wedge line
+    ta = simulate(sc.with_start(a[:2]), *P, rules="corollary")
+    tb = simulate(sc.with_start(b[:2]), *P, rules="corollary")
+    ka = (int(ta.events[0].to_mode), ta.events[0].obstacle)
+    kb = (int(tb.events[0].to_mode), tb.events[0].obstacle)
+    assert ka != kb
+    got = sampled(_sim(sc, "corollary"), ta, 0, kb, [[np.array(a)], [np.array(b)]])
+    assert got is not None and (int(got.events[0].to_mode), got.events[0].obstacle) == kb
+    assert sampled(_sim(sc, "corollary"), ta, 0, (4, 7), [[np.array(a)]]) is None
