@@ -93,8 +93,14 @@ def slab_min(c0: Array, lin: Array, d: Array, a: Array, b: Array) -> Array:
 
 
 def cross_band(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float,
-               tol: float | None = None) -> Crossing | str:
+               tol: float | None = None, known: float = 0.0) -> Crossing | str:
     """Carry ``enc`` through its first crossing of ``row`` near ``tau_est`` (module doc).
+
+    ``known``: up to this elapsed time every start is certified on the side it leaves
+    (the guard of a short visit, entered at the phase start). Where the predicted roots
+    reach back to the phase start, the grid then begins at ``min(known, (tau_c - |T|_1 +
+    eps) / 2)``: before it the caller's phase scan certifies the row's sign, and every
+    start's band still ends after it, so each has exactly one root, in its band.
 
     Returns a :class:`~mapof_hybrid.reach.events.Crossing` or the reason (str) no band
     half-width of :data:`EPS` certifies.
@@ -120,8 +126,11 @@ def cross_band(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float,
         lo, hi = tau_c - D - eps - PAD, tau_c + D + eps
         if lo <= 0.0:
             lo = 0.5 * (tau_c - D - eps)
-            if lo <= 0.0:
-                return "band: the roots reach back to the phase start"
+        if lo <= 0.0 and known > 0.0:
+            lo = min(known, 0.5 * (tau_c - D + eps))
+        if lo <= 0.0:
+            why = "band: the roots reach back to the phase start"
+            continue
         n = int(min(MAX_CELLS, max(16, math.ceil((hi - lo) / eps))))
         grid = np.linspace(lo, hi, n + 1)
         cs = cell_sets(flow, point_sets(flow, grid, enc.c, G))

@@ -80,6 +80,8 @@ LEVELS = 3
 DT = 1e-9
 #: Most switching sequences followed for one box (forks at a zone boundary).
 MAX_BRANCHES = 4
+#: Root remainder of a one-window crossing above which the start-by-start band is tried, s.
+RT_BAND = 2e-4
 
 
 class _Undecided(Exception):
@@ -196,8 +198,13 @@ class _Phase:
         lo, hi = 2.0 * cands.min(0).sum(-1), 2.0 * cands.max(0).sum(-1)
         return lo - REL * np.abs(lo) - 1e-12, hi + REL * np.abs(hi) + 1e-12
 
+    def known_until(self, k: int) -> float:
+        """Elapsed time up to which row ``k``'s sign is known (0: not known)."""
+        return max((t for r, _, t in self.known if r == k), default=0.0)
+
     def _leave_time(self, k: int, sign: int) -> float:
-        tau = np.linspace(0.0, 0.2, 41)
+        # fine steps first: a short visit to r_m turns back within milliseconds
+        tau = np.concatenate([np.linspace(0.0, 0.01, 21), np.linspace(0.0125, 0.2, 16)])
         cs = cell_sets(self.flow, point_sets(self.flow, tau, self.enc.c, self.G))
         lo, hi = self._slopes(k, cs)
         good = lo > 0 if sign > 0 else hi < 0
@@ -739,8 +746,18 @@ def _follow(ctx: _Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
                 k = _row_at(rows, xi_sw, v_sw)
                 res = cross(flow, enc, _guard(rows, k), tau_est, tol)
                 if isinstance(res, str):  # certify the roots start by start instead
-                    alt = cross_band(flow, enc, _guard(rows, k), tau_est, tol)
+                    alt = cross_band(flow, enc, _guard(rows, k), tau_est, tol,
+                                     known=ph.known_until(k))
                     res = alt if not isinstance(alt, str) else f"{res}; {alt}"
+                elif res.enclosure.T[-1] > RT_BAND:
+                    # a shallow crossing: one window's slope interval leaves a wide
+                    # root remainder, which the next event pays for (a short visit to
+                    # r_m whose exit is predicted before its entry); start by start
+                    # may be tighter
+                    alt = cross_band(flow, enc, _guard(rows, k), tau_est, tol,
+                                     known=ph.known_until(k))
+                    if not isinstance(alt, str) and alt.enclosure.T[-1] < res.enclosure.T[-1]:
+                        res = alt
                 if isinstance(res, str):
                     raise _Undecided(f"switch at t = {ev.t:.4g} s: {res}", enc)
                 ph.scan(0.0, res.tau_lo, acc, t_hi0, horizon)

@@ -65,6 +65,30 @@ def test_shallow_exit_from_a_security_disk_is_certified_and_sound():
     assert b.clearance_lower_bound <= cl.min() and cl.max() <= b.clearance_upper_bound
 
 
+def test_a_visit_to_r_m_shorter_than_its_entry_spread_is_certified_and_sound():
+    """Scenario 2 under PROMPT, starts at rest in a 3 x 1.6 cm box at (-4.45, -2.85):
+    mode 2 grazes obstacle 0's security disk, a 19-22 ms visit to mode 4 whose entry
+    times spread over more than the visit. One window's root remainder at the entry
+    (7 ms) put some exits before their entries; the band crossing at the entry (2 ms),
+    and the exit's grid begun where the entry's guard still holds every start inside
+    (the phase scan certifies the rest), decide the box: 0.3.1 left it unknown."""
+    lo, hi = (-4.46875, -2.859375, 0, 0), (-4.4375, -2.84375, 0, 0)
+    b = box_bound(paper.SCENARIO_2, *P, lo, hi, rules="prompt")
+    assert b.reaches_target and b.clearance_lower_bound is not None
+    rng = np.random.default_rng(1)
+    pts = np.vstack([rng.uniform(lo[:2], hi[:2], (200, 2)),
+                     [[lo[0], lo[1]], [lo[0], hi[1]], [hi[0], lo[1]], [hi[0], hi[1]]]])
+    rs = simulate_batch([paper.SCENARIO_2.with_start(tuple(p)) for p in pts], *P,
+                        rules="prompt")
+    seqs = {tuple(int(e.to_mode) for e in r.events) for r in rs}
+    assert len(seqs) == 1 and next(iter(seqs))[:4] == (2, 4, 2, 1)
+    visits = np.array([r.events[2].t - r.events[1].t for r in rs])
+    entries = np.array([r.events[1].t for r in rs])
+    assert visits.max() < 0.03 and entries.max() - entries.min() > visits.min()
+    cl = np.array([min(r.clearance) for r in rs])
+    assert b.clearance_lower_bound <= cl.min() and cl.max() <= b.clearance_upper_bound
+
+
 @pytest.mark.parametrize("rules", ["corollary", "prompt"])
 def test_band_boxes_in_the_collision_band_are_sound(rules):
     # boxes across the band of shallow visits (x = -6 .. -4, y = 1.2 .. 2.6): whatever
