@@ -93,7 +93,8 @@ def slab_min(c0: Array, lin: Array, d: Array, a: Array, b: Array) -> Array:
 
 
 def cross_band(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float,
-               tol: float | None = None, known: float = 0.0) -> Crossing | str:
+               tol: float | None = None, known: float = 0.0,
+               max_eps: float = float("inf")) -> Crossing | str:
     """Carry ``enc`` through its first crossing of ``row`` near ``tau_est`` (module doc).
 
     ``known``: up to this elapsed time every start is certified on the side it leaves
@@ -101,6 +102,9 @@ def cross_band(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float,
     reach back to the phase start, the grid then begins at ``min(known, (tau_c - |T|_1 +
     eps) / 2)``: before it the caller's phase scan certifies the row's sign, and every
     start's band still ends after it, so each has exactly one root, in its band.
+
+    ``max_eps``: only half-widths below it are tried (a crossing already enclosed
+    with that root remainder is only worth redoing tighter).
 
     Returns a :class:`~mapof_hybrid.reach.events.Crossing` or the reason (str) no band
     half-width of :data:`EPS` certifies.
@@ -122,7 +126,7 @@ def cross_band(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float,
     sgn = 1 if s_c > 0 else -1
     D = float(np.abs(T).sum())
     why = "band: no half-width certified"
-    for eps in EPS:
+    for eps in (e for e in EPS if e < max_eps):
         lo, hi = tau_c - D - eps - PAD, tau_c + D + eps
         if lo <= 0.0:
             lo = 0.5 * (tau_c - D - eps)

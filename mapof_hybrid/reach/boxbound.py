@@ -81,7 +81,7 @@ DT = 1e-9
 #: Most switching sequences followed for one box (forks at a zone boundary).
 MAX_BRANCHES = 4
 #: Root remainder of a one-window crossing above which the start-by-start band is tried, s.
-RT_BAND = 2e-4
+RT_BAND = 1e-3
 
 
 class _Undecided(Exception):
@@ -511,7 +511,7 @@ def _witness(ctx: _Ctx, tr: Run, i: int, to: tuple[int, int] | None, sp: _Starts
     keeps ``mode``), :mod:`.proposal`: batch-kernel runs of the branch's own starts (the
     centre and corners of its parameter set, seeded random ones), the run continued from
     the branch enclosure's centre at the switch (``sub``), then runs of the box's
-    corners, edge midpoints and random starts, then of boxes 2, 4 and 8 times as wide
+    corners, edge midpoints and random starts, then of boxes 3 and 8 times as wide
     around its centre. None if none takes the branch."""
     from itertools import product
 
@@ -533,12 +533,12 @@ def _witness(ctx: _Ctx, tr: Run, i: int, to: tuple[int, int] | None, sp: _Starts
     if got is not None:
         return got
     tries: list[list[Array]] = []
-    for grow in (1.0, 2.0, 4.0, 8.0):
+    for grow in (1.0, 3.0, 8.0):
         lo, hi = mid - grow * half, mid + grow * half
         sides = [sorted({float(a), float(b), float(0.5 * (a + b))})
                  for a, b in zip(lo, hi, strict=True)]
         tries.append([np.array(p) for p in product(*sides)] + list(
-            lo + (hi - lo) * rng.random((32, 4))))
+            lo + (hi - lo) * rng.random((16, 4))))
     return sampled(sim, tr, i, to, tries)
 
 
@@ -755,7 +755,8 @@ def _follow(ctx: _Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
                     # r_m whose exit is predicted before its entry); start by start
                     # may be tighter
                     alt = cross_band(flow, enc, _guard(rows, k), tau_est, tol,
-                                     known=ph.known_until(k))
+                                     known=ph.known_until(k),
+                                     max_eps=float(res.enclosure.T[-1]))
                     if not isinstance(alt, str) and alt.enclosure.T[-1] < res.enclosure.T[-1]:
                         res = alt
                 if isinstance(res, str):

@@ -14,13 +14,14 @@ dask is imported only when a dask backend is asked for.
 
 from __future__ import annotations
 
-from .executors import run_tasks
+from .executors import WorkerPool, run_tasks
 from .seeds import task_seeds
 from .store import FORMAT_VERSION, ResultStore, study_fingerprint, to_json_value
 
 __all__ = [
     "FORMAT_VERSION",
     "ResultStore",
+    "WorkerPool",
     "run_tasks",
     "study_fingerprint",
     "task_seeds",

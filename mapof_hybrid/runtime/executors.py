@@ -34,7 +34,7 @@ from typing import Any
 from ..errors import MapofError, ParameterError
 from .store import ResultStore, fn_name, study_fingerprint, to_json_value
 
-__all__ = ["run_tasks"]
+__all__ = ["WorkerPool", "run_tasks"]
 
 Task = dict[str, Any]
 Pairs = list[tuple[str, Any]]
@@ -116,20 +116,73 @@ def _in_process(fn: Callable[[Task], Any], chunks: list[list[Task]]) -> Iterator
         yield _run_chunk(fn, c)
 
 
-def _pool(fn: Callable[[Task], Any], chunks: list[list[Task]], workers: int) -> Iterator[Pairs]:
+def _executor(workers: int) -> Any:
     import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures import ProcessPoolExecutor
 
     with _worker_env():
-        ex = ProcessPoolExecutor(max_workers=min(workers, len(chunks)),
-                                 mp_context=multiprocessing.get_context("spawn"),
-                                 initializer=_exit_when_orphaned, initargs=(os.getpid(),))
-        try:
-            futs = [ex.submit(_run_chunk, fn, c) for c in chunks]
-            for f in as_completed(futs):
-                yield f.result()
-        finally:
-            ex.shutdown(wait=True, cancel_futures=True)
+        return ProcessPoolExecutor(max_workers=workers,
+                                   mp_context=multiprocessing.get_context("spawn"),
+                                   initializer=_exit_when_orphaned, initargs=(os.getpid(),))
+
+
+def _on(ex: Any, fn: Callable[[Task], Any], chunks: list[list[Task]]) -> Iterator[Pairs]:
+    from concurrent.futures import as_completed
+
+    futs = [ex.submit(_run_chunk, fn, c) for c in chunks]
+    try:
+        for f in as_completed(futs):
+            yield f.result()
+    finally:
+        for f in futs:
+            f.cancel()
+
+
+def _pool(fn: Callable[[Task], Any], chunks: list[list[Task]], workers: int) -> Iterator[Pairs]:
+    ex = _executor(min(workers, len(chunks)))
+    try:
+        yield from _on(ex, fn, chunks)
+    finally:
+        ex.shutdown(wait=True, cancel_futures=True)
+
+
+class WorkerPool:
+    """A local process pool kept across several :func:`run_tasks` calls.
+
+    A study that runs many short rounds (the region certifier's best-first splitting)
+    would otherwise spawn its workers, import the package and load the numba kernels
+    again every round (about 2 s per round on 2 cores). The processes start at the first
+    round that uses them; :meth:`close` (or leaving the ``with`` block) stops them.
+
+    Examples
+    --------
+    >>> from mapof_hybrid.runtime import WorkerPool, run_tasks
+    >>> with WorkerPool(2) as pool:
+    ...     run_tasks(dict, [{"key": "a"}, {"key": "b"}], workers=2, pool=pool)
+    [{'key': 'a'}, {'key': 'b'}]
+    """
+
+    def __init__(self, workers: int) -> None:
+        if not isinstance(workers, int) or isinstance(workers, bool) or workers < 2:
+            raise ParameterError(f"a WorkerPool needs workers >= 2, got {workers!r}")
+        self.workers = workers
+        self._ex: Any = None
+
+    def executor(self) -> Any:
+        if self._ex is None:
+            self._ex = _executor(self.workers)
+        return self._ex
+
+    def close(self) -> None:
+        if self._ex is not None:
+            self._ex.shutdown(wait=True, cancel_futures=True)
+            self._ex = None
+
+    def __enter__(self) -> WorkerPool:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
 
 
 def _dask(fn: Callable[[Task], Any], chunks: list[list[Task]], workers: int,
@@ -198,6 +251,7 @@ def run_tasks(
     progress: Callable[[int], None] | None = None,
     chunk: int = 1,
     dask: bool | str = False,
+    pool: WorkerPool | None = None,
 ) -> list[dict[str, Any]]:
     """Run ``fn(task)`` for every task and return the results in task order.
 
@@ -227,6 +281,9 @@ def run_tasks(
         True / ``"local"`` / ``"processes"``: a dask ``LocalCluster`` of ``workers``
         processes; ``"threads"``: of threads (no speed-up for pure-Python tasks; fast to
         start). Needs the ``distributed`` extra.
+    pool : WorkerPool, optional
+        With ``workers > 1`` and no dask: run on these processes (kept for the next
+        call) instead of a pool started and stopped for this one.
 
     Returns
     -------
@@ -281,6 +338,8 @@ def run_tasks(
             batches: Iterator[Pairs] = iter(())
         elif scheduler is not None or mode is not None:
             batches = _dask(fn, chunks, workers, scheduler, mode or "processes")
+        elif workers > 1 and pool is not None:
+            batches = _on(pool.executor(), fn, chunks)
         elif workers > 1 and len(chunks) > 1:
             batches = _pool(fn, chunks, workers)
         else:

@@ -60,7 +60,7 @@ from ..model.geometry import Reading, as_reading
 from ..model.params import DwellTimes, Gains, Geometry, Scenario
 from ..model.supervisor import Rules, _rules
 from ..reach.result import BoxBound
-from ..runtime.executors import run_tasks
+from ..runtime.executors import WorkerPool, run_tasks
 from .certify import StartBox, inside_security_disk
 from .evaluate import scenario_record
 from .region_leaf import METHODS, certify_leaf, check_box
@@ -242,6 +242,11 @@ class _Runner:
                  executor: Mapping[str, Any], progress: Callable[[int], None] | None) -> None:
         self.store, self.path, self.ex, self.progress = store, path, dict(executor), progress
         self.done: dict[str, Any] = store.open() if store is not None else {}
+        # one local pool for every round (not one per round: spawning the workers and
+        # loading the kernels again cost about 2 s a round)
+        local = (int(self.ex.get("workers", 1)) > 1 and not self.ex.get("dask")
+                 and self.ex.get("scheduler") is None)
+        self.pool = WorkerPool(int(self.ex["workers"])) if local else None
 
     def run(self, tasks: list[dict[str, Any]]) -> list[dict[str, Any]]:
         todo = [t for t in tasks if t["key"] not in self.done]
@@ -252,7 +257,8 @@ class _Runner:
             if self.path is not None:
                 tag = fingerprint([t["key"] for t in todo])[:12]
                 part = self.path.with_name(f"{self.path.name}.{tag}.part.jsonl")
-            res = run_tasks(region_task, todo, out=part, progress=self.progress, **self.ex)
+            res = run_tasks(region_task, todo, out=part, progress=self.progress,
+                            pool=self.pool, **self.ex)
             pairs = [(t["key"], r) for t, r in zip(todo, res, strict=True)]
             if self.store is not None:
                 self.store.write(pairs)
@@ -262,6 +268,8 @@ class _Runner:
         return [self.done[t["key"]] for t in tasks]
 
     def close(self, finished: bool) -> None:
+        if self.pool is not None:
+            self.pool.close()
         if self.store is not None:
             self.store.close()
         if finished and self.path is not None:  # partials of rounds merged before a kill

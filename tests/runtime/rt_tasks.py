@@ -26,3 +26,11 @@ def study(n: int, sleep: float) -> list[dict]:
     return [{"key": f"t{i:03d}", "seed": s, "n": 50, "sleep": sleep}
             for i, s in enumerate(task_seeds(11, n))]
 
+
+
+def pid(task: dict) -> dict:
+    """The worker's process id (a pool kept across calls answers with the same ones)."""
+    import os
+
+    time.sleep(0.05)
+    return {"pid": os.getpid()}

@@ -204,3 +204,24 @@ def test_pool_workers_exit_when_their_parent_is_killed():
             os.killpg(proc.pid, signal.SIGKILL)  # whatever is left (the test then failed)
         except ProcessLookupError:
             pass
+
+
+def test_a_worker_pool_is_kept_across_calls_and_stopped_on_close():
+    from mapof_hybrid.runtime import WorkerPool
+
+    tasks = rt_tasks.study(6, 0.0)
+    with WorkerPool(2) as pool:
+        a = run_tasks(rt_tasks.pid, [{"key": f"a{i}"} for i in range(6)], workers=2,
+                      pool=pool)
+        b = run_tasks(rt_tasks.pid, [{"key": f"b{i}"} for i in range(6)], workers=2,
+                      pool=pool)
+        same = run_tasks(rt_tasks.draw, tasks, workers=2, pool=pool)
+        ex = pool.executor()
+    pids_a, pids_b = {r["pid"] for r in a}, {r["pid"] for r in b}
+    # two processes served both calls (a pool per call would have started four)
+    assert len(pids_a | pids_b) <= 2 and os.getpid() not in pids_a
+    assert same == run_tasks(rt_tasks.draw, tasks)  # results as in process
+    with pytest.raises(RuntimeError):  # stopped on leaving the block
+        ex.submit(int, 1)
+    with pytest.raises(ParameterError, match="workers >= 2"):
+        WorkerPool(1)
