@@ -307,6 +307,11 @@ def _dwell_table(mode: int, from_rep: bool, first: bool, dwell: DwellTimes,
             for z in (1, 2, 3, 4)}
 
 
+def _extent(enc: Enclosure) -> float:
+    """Size of an enclosure's positions: sum of its generators' lengths and the rest's."""
+    return float(np.hypot(enc.X[0], enc.X[1]).sum() + np.hypot(enc.rad[0], enc.rad[1]))
+
+
 def _guard(rows: Rows, i: int) -> GuardRow:
     if rows.is_line[i]:
         return GuardRow(False, rows.n[i], float(rows.k[i]), np.zeros(2), 0.0)
@@ -511,17 +516,20 @@ def _witness(ctx: _Ctx, tr: Run, i: int, to: tuple[int, int] | None, sp: _Starts
     keeps ``mode``), :mod:`.proposal`: batch-kernel runs of the branch's own starts (the
     centre and corners of its parameter set, seeded random ones), the run continued from
     the branch enclosure's centre at the switch (``sub``), then runs of the box's
-    corners, edge midpoints and random starts, then of boxes 3 and 8 times as wide
+    corners, edge midpoints and random starts, then of boxes 2, 4 and 8 times as wide
     around its centre. None if none takes the branch."""
     from itertools import product
 
     sim = _sim(ctx)
     mid, half = 0.5 * (ctx.lo + ctx.hi), 0.5 * (ctx.hi - ctx.lo)
     cols = ctx.cols
-    rng = np.random.default_rng(i * 7919 + (0 if to is None else 17 * to[0] + to[1]))
+    seed = i * 7919 + (0 if to is None else 17 * to[0] + to[1])
+    rng = np.random.default_rng(seed)
     n = len(cols)
+    # the branch's own starts draw from their own stream (the box's draws stay as before)
+    r_own = np.random.default_rng([seed, 1])
     W = np.vstack([np.zeros(n), 0.9 * np.array(list(product((-1.0, 1.0), repeat=n))),
-                   rng.uniform(-1.0, 1.0, (24, n))])
+                   r_own.uniform(-1.0, 1.0, (24, n))])
     own = []
     for w in W:
         p = mid.copy()
@@ -533,12 +541,12 @@ def _witness(ctx: _Ctx, tr: Run, i: int, to: tuple[int, int] | None, sp: _Starts
     if got is not None:
         return got
     tries: list[list[Array]] = []
-    for grow in (1.0, 3.0, 8.0):
+    for grow in (1.0, 2.0, 4.0, 8.0):
         lo, hi = mid - grow * half, mid + grow * half
         sides = [sorted({float(a), float(b), float(0.5 * (a + b))})
                  for a, b in zip(lo, hi, strict=True)]
         tries.append([np.array(p) for p in product(*sides)] + list(
-            lo + (hi - lo) * rng.random((16, 4))))
+            lo + (hi - lo) * rng.random((32, 4))))
     return sampled(sim, tr, i, to, tries)
 
 
@@ -596,7 +604,7 @@ def _fork(ctx: _Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
                 cuttable = False
                 break
             (z, j), = p
-            groups.setdefault((z, j if z != 1 else -1), []).append(comb)
+            groups.setdefault((z, j), []).append(comb)
     plans: list[tuple[int, int, bool, Enclosure, _Starts, tuple[tuple[int, int, bool], ...],
                       dict[int, float] | None]] = []
     if not cuttable:
@@ -657,7 +665,7 @@ def _fork(ctx: _Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
     ev = tr.events[i]
     outs = []
     for z, j, stay, sub_b, sp_b, known_b, dz_b in plans:
-        own = not stay and (z, j) == (int(ev.to_mode), int(ev.obstacle) if z != 1 else -1)
+        own = not stay and (z, j) == (int(ev.to_mode), int(ev.obstacle))
         run: Run | None = tr
         if not (own and len(plans) == 1):
             run = _witness(ctx, tr, i, None if stay else (z, j), sp_b, sub_b, mode)
@@ -753,11 +761,13 @@ def _follow(ctx: _Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
                     # a shallow crossing: one window's slope interval leaves a wide
                     # root remainder, which the next event pays for (a short visit to
                     # r_m whose exit is predicted before its entry); start by start
-                    # may be tighter
+                    # may be tighter (kept if its positions are smaller: its window is
+                    # longer, so its other remainders are larger)
                     alt = cross_band(flow, enc, _guard(rows, k), tau_est, tol,
                                      known=ph.known_until(k),
                                      max_eps=float(res.enclosure.T[-1]))
-                    if not isinstance(alt, str) and alt.enclosure.T[-1] < res.enclosure.T[-1]:
+                    if not isinstance(alt, str) and _extent(alt.enclosure) < _extent(
+                            res.enclosure):
                         res = alt
                 if isinstance(res, str):
                     raise _Undecided(f"switch at t = {ev.t:.4g} s: {res}", enc)
