@@ -60,10 +60,11 @@ from ..model.supervisor import Rules, SupervisorState, _rules, required_dwell
 from ..sim.batch import simulate_batch
 from ..sim.flow import ModeFlow, mode_flow
 from ..sim.trajectory import HybridTrajectory, Termination
-from .affine import ABS, REL, CellSets, cell_sets, dist_lower, dist_upper, line_range, point_sets
+from .affine import REL, cell_sets, dist_lower, point_sets
 from .band import cross_band
 from .cut import Cut, circle_constraint, cut, line_constraint
 from .events import Enclosure, GuardRow, cross, expire
+from .phase import DT, Acc, Phase, Undecided
 from .proposal import Run, Sim, continued, sampled
 from .result import BoxBound
 from .zonetable import ALL, Rows, rows_of
@@ -72,32 +73,10 @@ __all__ = ["box_bound"]
 
 Array = NDArray[np.float64]
 
-#: Coarse step of the time grid within a phase, s; failing steps are refined.
-H0 = 0.02
-#: Refinement levels (each splits a step in 4).
-LEVELS = 3
-#: Time margin on dwell comparisons, s (the supervisor's own tolerance is 1e-12 t).
-DT = 1e-9
 #: Most switching sequences followed for one box (forks at a zone boundary).
 MAX_BRANCHES = 4
 #: Root remainder of a one-window crossing above which the start-by-start band is tried, s.
 RT_BAND = 1e-3
-
-
-class _Undecided(Exception):
-    def __init__(self, reason: str, enc: Enclosure | None = None) -> None:
-        super().__init__(reason)
-        self.reason, self.enc = reason, enc
-        self.ub: float | None = None
-
-
-@dataclass
-class _Acc:
-    """Bounds accumulated along the run."""
-
-    lb: float = math.inf
-    ub: float = math.inf
-    alive: bool = True  # no start can have reached the target yet
 
 
 def _box4(name: str, v: ArrayLike) -> Array:
@@ -124,166 +103,6 @@ def _flows(gains: Gains, geometry: Geometry, scenario: Scenario,
         for md in (Mode.AVOID_1, Mode.AVOID_2, Mode.REPULSION):
             out[(int(md), j)] = flow_from_affine(gains, ams[md], eta, obstacle=j)
     return out
-
-
-class _Phase:
-    """Checks of one phase: mode, dwell table, enclosure at its start."""
-
-    def __init__(self, rows: Rows, flow: ModeFlow, enc: Enclosure, mode: int,
-                 dz: dict[int, float], zetas: Array, eta: Array, tol_pos: float,
-                 known: tuple[tuple[int, int, bool], ...] = ()) -> None:
-        self.rows, self.flow, self.enc, self.mode, self.dz = rows, flow, enc, mode, dz
-        self.G = enc.generators()
-        # rows whose sign every start of the set has at elapsed 0: the guard just crossed
-        # (every start sits on it and leaves it to the side ``sign``) and the rows a fork
-        # cut the set by (every start of the branch is on the side ``sign``); the sign
-        # holds while the row's slope keeps it (up to ``tau_g``)
-        # (a row marked ``persistent`` keeps its sign for the whole phase: a line through
-        # the equilibrium of an overdamped mode entered at rest, :func:`_fork`)
-        self.known = tuple((k, sgn, math.inf if keep else self._leave_time(k, sgn))
-                           for k, sgn, keep in known)
-        self.zetas, self.eta, self.tol_pos = zetas, eta, tol_pos
-        self._dmin: dict[frozenset[tuple[int, int]], float] = {}
-
-    def apply_known(self, S: NDArray[np.int8], b: Array) -> None:
-        """Set the known rows' signs in ``S`` (N, K) on the steps ending by ``b`` (N,)."""
-        for k, sgn, tau_g in self.known:
-            S[(b <= tau_g) & (S[:, k] == 0), k] = sgn
-
-    def dmin(self, poss: frozenset[tuple[int, int]]) -> float:
-        """Smallest dwell among the zones ``poss`` allows other than the mode (inf: none)."""
-        if poss not in self._dmin:
-            zs = {1, 2, 3, 4} if poss == ALL else {z for z, _ in poss}
-            self._dmin[poss] = min((self.dz[z] for z in zs if z != self.mode),
-                                   default=math.inf)
-        return self._dmin[poss]
-
-    def signs(self, cen: Array, gen: Array, err: Array, margin: float = 0.0) -> NDArray[np.int8]:
-        """Certified signs ``(N, K)`` of every row over the sets (0: not certified)."""
-        R = self.rows
-        S = np.zeros((len(cen), len(R.k)), dtype=np.int8)
-        L, C = np.flatnonzero(R.is_line), np.flatnonzero(~R.is_line)
-        if len(L):
-            lo, hi = line_range(R.n[L], R.k[L], cen, gen, err + margin)
-            S[:, L] = np.where(lo > 0, 1, np.where(hi < 0, -1, 0))
-        if len(C):
-            # the triangle inequality decides most circles (far from the set); the
-            # separating-direction bounds only run on the sets near one
-            r = R.r[C]
-            e = err + margin
-            dw = np.hypot(cen[:, None, 0] - R.c[C][None, :, 0],
-                          cen[:, None, 1] - R.c[C][None, :, 1])
-            ext = (np.hypot(gen[:, 0], gen[:, 1]).sum(-1) + e)[:, None]
-            slack = REL * (dw + ext) + ABS
-            sc = np.where(dw - ext - slack > r, 1, np.where(dw + ext + slack < r, -1, 0))
-            near = np.flatnonzero((sc == 0).any(axis=1))
-            if len(near):
-                dl = dist_lower(R.c[C], cen[near], gen[near], e[near])
-                du = dist_upper(R.c[C], cen[near], gen[near], e[near])
-                sc[near] = np.where(dl > r, 1, np.where(du < r, -1, 0))
-            S[:, C] = sc
-        return S
-
-    def _slopes(self, k: int, cs: CellSets) -> tuple[Array, Array]:
-        """Range of ``d g_k / dt`` over each step (interval arithmetic)."""
-        R = self.rows
-        vr = np.abs(cs.vel_g).sum(-1) + cs.vel_err[:, None]
-        if R.is_line[k]:
-            lo, hi = line_range(R.n[k][None], np.zeros(1), cs.vel_c, cs.vel_g, cs.vel_err)
-            return lo[:, 0], hi[:, 0]
-        pr = np.abs(cs.pos_g).sum(-1) + cs.pos_err[:, None]
-        w = cs.pos_c - R.c[k]
-        cands = np.stack([(w - pr) * (cs.vel_c - vr), (w - pr) * (cs.vel_c + vr),
-                          (w + pr) * (cs.vel_c - vr), (w + pr) * (cs.vel_c + vr)])
-        lo, hi = 2.0 * cands.min(0).sum(-1), 2.0 * cands.max(0).sum(-1)
-        return lo - REL * np.abs(lo) - 1e-12, hi + REL * np.abs(hi) + 1e-12
-
-    def known_until(self, k: int) -> float:
-        """Elapsed time up to which row ``k``'s sign is known (0: not known)."""
-        return max((t for r, _, t in self.known if r == k), default=0.0)
-
-    def _leave_time(self, k: int, sign: int) -> float:
-        # fine steps first: a short visit to r_m turns back within milliseconds
-        tau = np.concatenate([np.linspace(0.0, 0.01, 21), np.linspace(0.0125, 0.2, 16)])
-        cs = cell_sets(self.flow, point_sets(self.flow, tau, self.enc.c, self.G))
-        lo, hi = self._slopes(k, cs)
-        good = lo > 0 if sign > 0 else hi < 0
-        n_ok = len(good) if good.all() else int(np.argmin(good))
-        return float(tau[n_ok])
-
-    def _fails(self, tau: Array) -> tuple[NDArray[np.bool_], Array, NDArray[np.bool_]]:
-        """Per step of ``tau``: premature switch possible; clearance lb; target-reachable."""
-        ps = point_sets(self.flow, tau, self.enc.c, self.G)
-        cs = cell_sets(self.flow, ps)
-        S = self.signs(cs.pos_c, cs.pos_g, cs.pos_err)
-        self.apply_known(S, cs.b)
-        bits = (S.astype(np.int64) + 1) @ (3 ** np.arange(S.shape[1], dtype=np.int64) % (2**62))
-        uniq, first, inv = np.unique(bits, return_index=True, return_inverse=True)
-        dm = np.array([self.dmin(self.rows.possible(tuple(int(x) for x in S[i])))
-                       for i in first])[inv.ravel()]
-        fail = np.asarray(dm <= cs.b + DT, dtype=bool)
-        lb = dist_lower(self.zetas, cs.pos_c, cs.pos_g, cs.pos_err).min(axis=1)
-        near_t = np.asarray(dist_lower(self.eta[None], cs.pos_c, cs.pos_g,
-                                       cs.pos_err)[:, 0] <= self.tol_pos, dtype=bool)
-        return fail, lb, near_t
-
-    def scan(self, a: float, b: float, acc: _Acc, t_hi0: float, horizon: float) -> None:
-        """Check ``[a, b]`` of elapsed time; update the bounds; raise if undecided."""
-        if b <= a:
-            return
-        n = max(1, math.ceil((b - a) / H0))
-        tau = np.linspace(a, b, n + 1)
-        fail, lb, near_t = self._fails(tau)
-        for _ in range(LEVELS):
-            if not fail.any():
-                break
-            idx = np.flatnonzero(fail)
-            sub = (tau[idx, None] + (tau[idx + 1] - tau[idx])[:, None] * np.linspace(0, 1, 5))
-            f2, lb2, nt2 = self._fails(sub.ravel())
-            keep = np.ones(len(f2), dtype=bool)
-            keep[4::5] = False  # steps that join two refined steps
-            f2, lb2, nt2 = f2[keep].reshape(-1, 4), lb2[keep].reshape(-1, 4), nt2[keep].reshape(
-                -1, 4)
-            lb[idx] = np.maximum(lb[idx], lb2.min(1))
-            near_t[idx] = near_t[idx] & nt2.any(1)
-            if not f2.any():
-                fail[idx] = False
-                break
-            # keep refining the failing sub-steps only
-            new_tau = [tau[0]]
-            new_fail, new_lb, new_nt = [], [], []
-            j = 0
-            for i in range(len(fail)):
-                if j < len(idx) and idx[j] == i:
-                    new_tau.extend(sub[j, 1:].tolist())
-                    new_fail.extend(f2[j].tolist())
-                    new_lb.extend(lb2[j].tolist())
-                    new_nt.extend(nt2[j].tolist())
-                    j += 1
-                else:
-                    new_tau.append(tau[i + 1])
-                    new_fail.append(bool(fail[i]))
-                    new_lb.append(float(lb[i]))
-                    new_nt.append(bool(near_t[i]))
-            tau, fail = np.array(new_tau), np.array(new_fail)
-            lb, near_t = np.array(new_lb), np.array(new_nt)
-        acc.lb = min(acc.lb, float(lb.min()))
-        # upper bound: at grid times, while every start is still running
-        ps = point_sets(self.flow, tau, self.enc.c, self.G, order=1)
-        pc, pg = ps.pos(self.flow.q)
-        ub = dist_upper(self.zetas, pc, pg, np.zeros(len(tau))).min(axis=1)
-        # only up to the first step that may hold a switch: later sets are not the runs
-        last = int(np.argmax(fail)) if fail.any() else len(tau) - 1
-        for i in range(last + 1):
-            if i > 0 and near_t[i - 1]:
-                acc.alive = False
-            if not acc.alive or t_hi0 + tau[i] > horizon:
-                break
-            acc.ub = min(acc.ub, float(ub[i]))
-        if fail.any():
-            i = int(np.argmax(fail))
-            raise _Undecided(f"mode {self.mode}: zone not certified on elapsed "
-                             f"[{tau[i]:.4g}, {tau[i + 1]:.4g}] s", self.enc)
 
 
 def _all_in_target(flow: ModeFlow, enc: Enclosure, tau0: float, t_hi0: float,
@@ -419,7 +238,7 @@ def box_bound(
     try:
         return _run(tr, sc, gains, geometry, dwell, rl, rd, enc, horizon, tol_pos, tol_vel,
                     cols, lo_, hi_)
-    except _Undecided as u:
+    except Undecided as u:
         return BoxBound(None, u.ub, False, 0.0,
                         split_hint=_hint(u.enc, cols), reason=u.reason)
 
@@ -470,19 +289,19 @@ def _run(tr: HybridTrajectory, sc: Scenario, gains: Gains, geometry: Geometry,
     zetas, eta = np.asarray(sc.zetas, dtype=float).reshape(-1, 2), np.asarray(sc.eta)
     ctx = _Ctx(sc, gains, geometry, dwell, rules, reading, horizon, tol_pos, tol_vel, rows,
                flows, zetas, eta, lo, hi, cols, [MAX_BRANCHES - 1])
-    acc = _Acc()
+    acc = Acc()
     if tr.termination not in (Termination.TARGET_REACHED, Termination.HORIZON):
-        raise _Undecided(f"centre run ended by {tr.termination.value}", enc)
+        raise Undecided(f"centre run ended by {tr.termination.value}", enc)
     # the zone of the start box
-    ph0 = _Phase(rows, flows[(1, -1)], enc, 1, {}, zetas, eta, tol_pos)
+    ph0 = Phase(rows, flows[(1, -1)], enc, 1, {}, zetas, eta, tol_pos)
     G0 = enc.generators()
     S0 = ph0.signs(enc.c[None, :2], G0[None, :2], np.zeros(1))
     poss0 = rows.possible(tuple(int(x) for x in S0[0]))
     if poss0 == ALL or len({z for z, _ in poss0}) != 1:
-        raise _Undecided("zone of the start box not certified", enc)
+        raise Undecided("zone of the start box not certified", enc)
     mode, obs = next(iter(poss0))
     if mode != 1 and len(poss0) != 1:
-        raise _Undecided("active obstacle of the start box not certified", enc)
+        raise Undecided("active obstacle of the start box not certified", enc)
     n = len(cols)
     out = _follow(ctx, tr, 0, enc, mode, obs, False, True, (), acc, False,
                   _Starts(np.zeros(n), np.eye(n)))
@@ -571,7 +390,7 @@ def _cut_by(ctx: _Ctx, enc: Enclosure, sp: _Starts, rows_: list[int],
 
 def _fork(ctx: _Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
           crossed: tuple[int, int] | None, mode: int, obs: int, from_rep: bool,
-          dz: dict[int, float], tau_lo: float, tau_hi: float, margin: float, acc: _Acc,
+          dz: dict[int, float], tau_lo: float, tau_hi: float, margin: float, acc: Acc,
           why: str, sp: _Starts, first: bool) -> _Outcome:
     """Follow every branch of a switch whose zone differs inside the box.
 
@@ -615,16 +434,16 @@ def _fork(ctx: _Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
         lim = tau_lo - DT if crossed is not None else tau_lo + DT
         if (poss == ALL or any(z == mode or z not in (1, 2, 3, 4) or dz[z] > lim
                                for z, _ in poss)):
-            raise _Undecided(why, enc)
+            raise Undecided(why, enc)
         known0 = () if crossed is None else ((*crossed, False),)
         plans = [(z, j, False, enc, sp, known0, None) for z, j in sorted(poss)]
         groups = {}
     for (z, j), combs in sorted(groups.items()):
         stay = z == mode and (z == 1 or j == obs)
         if z == mode and not stay:
-            raise _Undecided(f"{why}; the active obstacle changes within mode {z}", enc)
+            raise Undecided(f"{why}; the active obstacle changes within mode {z}", enc)
         if z not in (1, 2, 3, 4):
-            raise _Undecided(why, enc)
+            raise Undecided(why, enc)
         # cut the branch's starts out by the row signs its completions share
         shared = [(r, combs[0][col]) for col, r in enumerate(free)
                   if len({c[col] for c in combs}) == 1]
@@ -649,18 +468,18 @@ def _fork(ctx: _Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
                      if zz != mode):
                 dz0 = {zz: (math.inf if zz == mode else 0.0) for zz in dz}
             else:
-                raise _Undecided(f"{why}; a dwell is still running in the branch that "
+                raise Undecided(f"{why}; a dwell is still running in the branch that "
                                  f"keeps mode {mode}", enc)
         else:
             lim = tau_lo - DT if crossed is not None else tau_lo + DT
             if dz[z] > lim:
-                raise _Undecided(why, enc)
+                raise Undecided(why, enc)
             dz0 = None
         plans.append((z, j, stay, sub, spb, tuple(known), dz0))
     if not plans:
-        raise _Undecided(f"{why}; no branch holds a start", enc)
+        raise Undecided(f"{why}; no branch holds a start", enc)
     if ctx.budget[0] < len(plans) - 1:
-        raise _Undecided(f"{why}; more branches than allowed", enc)
+        raise Undecided(f"{why}; more branches than allowed", enc)
     ctx.budget[0] -= len(plans) - 1
     ev = tr.events[i]
     outs = []
@@ -671,9 +490,9 @@ def _fork(ctx: _Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
             run = _witness(ctx, tr, i, None if stay else (z, j), sp_b, sub_b, mode)
         if run is None:
             where = f"keeping mode {mode}" if stay else f"to mode {z}"
-            raise _Undecided(f"{why}; no start of the box found taking its branch {where}",
+            raise Undecided(f"{why}; no start of the box found taking its branch {where}",
                              sub_b)
-        a_b = _Acc(acc.lb, math.inf, acc.alive)
+        a_b = Acc(acc.lb, math.inf, acc.alive)
         if stay:
             # the elapsed time of the run's next switch counts from the fork: at an
             # expiry, the run's own clock start plus the dwell; at a crossing, about the
@@ -696,7 +515,7 @@ def _fork(ctx: _Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
 
 
 def _follow(ctx: _Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
-            from_rep: bool, first: bool, known: tuple[tuple[int, int, bool], ...], acc: _Acc,
+            from_rep: bool, first: bool, known: tuple[tuple[int, int, bool], ...], acc: Acc,
             loose: bool, sp: _Starts, t_prev: float | None = None,
             dz0: dict[int, float] | None = None) -> _Outcome:
     """Follow ``tr``'s switches from index ``i0`` (the enclosure is at switch ``i0 - 1``,
@@ -705,14 +524,14 @@ def _follow(ctx: _Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
 
     ``loose``: ``tr`` is another start's run proposing this branch, so its switch times
     are estimates for the enclosure's centre (Newton from them; every check still holds).
-    ``known``: rows whose sign every start has at the enclosure (:class:`_Phase`).
+    ``known``: rows whose sign every start has at the enclosure (:class:`~.phase.Phase`).
     """
     rows, flows, zetas, eta = ctx.rows, ctx.flows, ctx.zetas, ctx.eta
     dwell, rules, horizon = ctx.dwell, ctx.rules, ctx.horizon
     events = list(tr.events)
     for i in range(max(1, i0), len(events)):
         if events[i].t == events[i - 1].t:
-            raise _Undecided("centre run switches twice at one instant", enc)
+            raise Undecided("centre run switches twice at one instant", enc)
     try:
         for i in range(i0, len(events)):
             ev = events[i]
@@ -721,7 +540,7 @@ def _follow(ctx: _Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
             flow = flows[(mode, obs_used)]
             dz = dz0 if dz0 is not None else _dwell_table(mode, from_rep, first, dwell,
                                                             rules)
-            ph = _Phase(rows, flow, enc, mode, dz, zetas, eta, ctx.tol_pos, known)
+            ph = Phase(rows, flow, enc, mode, dz, zetas, eta, ctx.tol_pos, known)
             t_hi0 = enc.t + enc.t_span
             # elapsed time since the run's own previous switch
             prev = t_prev if t_prev is not None else (events[i - 1].t if i > 0 else 0.0)
@@ -770,7 +589,7 @@ def _follow(ctx: _Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
                             res.enclosure):
                         res = alt
                 if isinstance(res, str):
-                    raise _Undecided(f"switch at t = {ev.t:.4g} s: {res}", enc)
+                    raise Undecided(f"switch at t = {ev.t:.4g} s: {res}", enc)
                 ph.scan(0.0, res.tau_lo, acc, t_hi0, horizon)
                 cs = cell_sets(flow, point_sets(flow, np.array([res.tau_lo, res.tau_hi]),
                                                 enc.c, ph.G))
@@ -791,7 +610,7 @@ def _follow(ctx: _Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
                 p_post = rows.possible(tuple(int(x) for x in post))
                 want = frozenset({to})
                 if ph.dmin(p_pre) <= res.tau_hi + DT:
-                    raise _Undecided(f"switch at t = {ev.t:.4g} s: zone before the crossing "
+                    raise Undecided(f"switch at t = {ev.t:.4g} s: zone before the crossing "
                                      f"could switch earlier", enc)
                 if p_post != want or dz[to[0]] > res.tau_lo - DT:
                     why = (f"switch at t = {ev.t:.4g} s: zone after the crossing or its "
@@ -807,13 +626,13 @@ def _follow(ctx: _Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
             enc = nxt
             t_prev, dz0 = None, None
         return _tail(ctx, enc, mode, obs, from_rep, first, known, acc, dz0)
-    except _Undecided as u:
+    except Undecided as u:
         u.ub = acc.ub if math.isfinite(acc.ub) else None
         raise
 
 
 def _tail(ctx: _Ctx, enc: Enclosure, mode: int, obs: int, from_rep: bool, first: bool,
-          known: tuple[tuple[int, int, bool], ...], acc: _Acc,
+          known: tuple[tuple[int, int, bool], ...], acc: Acc,
           dz0: dict[int, float] | None = None) -> _Outcome:
     """The last phase: until the mode-1 energy certifies the tail, or the horizon."""
     gains, geometry, horizon = ctx.gains, ctx.geometry, ctx.horizon
@@ -822,7 +641,7 @@ def _tail(ctx: _Ctx, enc: Enclosure, mode: int, obs: int, from_rep: bool, first:
     flow = ctx.flows[(mode, obs_used)]
     dz = dz0 if dz0 is not None else _dwell_table(mode, from_rep, first, ctx.dwell,
                                                     ctx.rules)
-    ph = _Phase(ctx.rows, flow, enc, mode, dz, zetas, eta, ctx.tol_pos, known)
+    ph = Phase(ctx.rows, flow, enc, mode, dz, zetas, eta, ctx.tol_pos, known)
     t_hi0 = enc.t + enc.t_span
     t_lo0 = enc.t - enc.t_span
     a, chunk = 0.0, 1.0
