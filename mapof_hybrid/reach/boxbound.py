@@ -391,7 +391,7 @@ def _cut_by(ctx: _Ctx, enc: Enclosure, sp: _Starts, rows_: list[int],
 def _fork(ctx: _Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
           crossed: tuple[int, int] | None, mode: int, obs: int, from_rep: bool,
           dz: dict[int, float], tau_lo: float, tau_hi: float, margin: float, acc: Acc,
-          why: str, sp: _Starts, first: bool) -> _Outcome:
+          why: str, sp: _Starts) -> _Outcome:
     """Follow every branch of a switch whose zone differs inside the box.
 
     ``enc``: every start's state at its own switch (a crossing of row ``crossed[0]`` to
@@ -424,7 +424,7 @@ def _fork(ctx: _Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
                 break
             (z, j), = p
             groups.setdefault((z, j), []).append(comb)
-    plans: list[tuple[int, int, bool, Enclosure, _Starts, tuple[tuple[int, int, bool], ...],
+    plans: list[tuple[int, int, bool, Enclosure, _Starts, tuple[tuple[int, int], ...],
                       dict[int, float] | None]] = []
     if not cuttable:
         # a circle's sign (or too many lines) decides the branch: no cut; every switch
@@ -435,7 +435,7 @@ def _fork(ctx: _Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
         if (poss == ALL or any(z == mode or z not in (1, 2, 3, 4) or dz[z] > lim
                                for z, _ in poss)):
             raise Undecided(why, enc)
-        known0 = () if crossed is None else ((*crossed, False),)
+        known0 = () if crossed is None else (crossed,)
         plans = [(z, j, False, enc, sp, known0, None) for z, j in sorted(poss)]
         groups = {}
     for (z, j), combs in sorted(groups.items()):
@@ -452,14 +452,7 @@ def _fork(ctx: _Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
         if got is None:
             continue  # no start of the box takes this branch
         sub, spb = got
-        # at rest in the first phase of an overdamped mode every start moves along a
-        # ray from its mode's equilibrium: a line through it keeps each start's sign
-        flow = ctx.flows[(mode, obs if mode != 1 else -1)]
-        rays = (first and stay and bool(np.all(ctx.lo[2:] == 0.0) and np.all(ctx.hi[2:] == 0.0))
-                and flow.d * flow.d >= flow.s)
-        known = ([] if crossed is None else [(*crossed, False)]) + [
-            (r, g, rays and bool(rows.is_line[r]) and abs(float(rows.n[r] @ flow.q - rows.k[r]))
-             <= 1e-9 * (1.0 + abs(float(rows.k[r])))) for r, g in shared]
+        known = ([] if crossed is None else [crossed]) + shared
         if stay:
             if crossed is None:  # at an expiry every start's clock reads tau_hi
                 dz0 = {zz: (math.inf if zz == mode else max(0.0, d - tau_hi))
@@ -501,7 +494,7 @@ def _fork(ctx: _Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
                 t0 = (run.events[i - 1].t if i > 0 else 0.0) + tau_hi
             else:
                 t0 = sub_b.t
-            outs.append(_follow(ctx, run, i, sub_b, mode, obs, from_rep, first, known_b,
+            outs.append(_follow(ctx, run, i, sub_b, mode, obs, from_rep, False, known_b,
                                 a_b, True, sp_b, t_prev=t0, dz0=dz_b))
         else:
             outs.append(_follow(ctx, run, i + 1, sub_b, z, j, mode == 4, False, known_b,
@@ -515,7 +508,7 @@ def _fork(ctx: _Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
 
 
 def _follow(ctx: _Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
-            from_rep: bool, first: bool, known: tuple[tuple[int, int, bool], ...], acc: Acc,
+            from_rep: bool, first: bool, known: tuple[tuple[int, int], ...], acc: Acc,
             loose: bool, sp: _Starts, t_prev: float | None = None,
             dz0: dict[int, float] | None = None) -> _Outcome:
     """Follow ``tr``'s switches from index ``i0`` (the enclosure is at switch ``i0 - 1``,
@@ -565,7 +558,7 @@ def _follow(ctx: _Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
                     why = (f"zone at the dwell expiry t = {ev.t:.4g} s not certified for the "
                            f"whole box")
                     return _fork(ctx, tr, i, nxt, S[0], None, mode, obs, from_rep, dz,
-                                 d_to, d_to, margin, acc, why, sp, first)
+                                 d_to, d_to, margin, acc, why, sp)
                 known = ()
             else:
                 seg = next(s for s in tr.segments if s.t0 <= ev.t <= s.t1)
@@ -617,9 +610,9 @@ def _follow(ctx: _Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
                            f"dwell not the same for the whole box")
                     return _fork(ctx, tr, i, res.enclosure, post, (k, res.slope_sign), mode,
                                  obs, from_rep, dz, res.tau_lo, res.tau_hi, 1e-6, acc, why,
-                                 sp, first)
+                                 sp)
                 nxt = res.enclosure
-                known = ((k, res.slope_sign, False),)
+                known = ((k, res.slope_sign),)
             from_rep = mode == 4
             mode, obs = to
             first = False
@@ -632,7 +625,7 @@ def _follow(ctx: _Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
 
 
 def _tail(ctx: _Ctx, enc: Enclosure, mode: int, obs: int, from_rep: bool, first: bool,
-          known: tuple[tuple[int, int, bool], ...], acc: Acc,
+          known: tuple[tuple[int, int], ...], acc: Acc,
           dz0: dict[int, float] | None = None) -> _Outcome:
     """The last phase: until the mode-1 energy certifies the tail, or the horizon."""
     gains, geometry, horizon = ctx.gains, ctx.geometry, ctx.horizon

@@ -61,17 +61,14 @@ class Phase:
 
     def __init__(self, rows: Rows, flow: ModeFlow, enc: Enclosure, mode: int,
                  dz: dict[int, float], zetas: Array, eta: Array, tol_pos: float,
-                 known: tuple[tuple[int, int, bool], ...] = ()) -> None:
+                 known: tuple[tuple[int, int], ...] = ()) -> None:
         self.rows, self.flow, self.enc, self.mode, self.dz = rows, flow, enc, mode, dz
         self.G = enc.generators()
         # rows whose sign every start of the set has at elapsed 0: the guard just crossed
         # (every start sits on it and leaves it to the side ``sign``) and the rows a fork
         # cut the set by (every start of the branch is on the side ``sign``); the sign
         # holds while the row's slope keeps it (up to ``tau_g``)
-        # (a row marked ``persistent`` keeps its sign for the whole phase: a line through
-        # the equilibrium of an overdamped mode entered at rest, :func:`_fork`)
-        self.known = tuple((k, sgn, math.inf if keep else self._leave_time(k, sgn))
-                           for k, sgn, keep in known)
+        self.known = tuple((k, sgn, self._leave_time(k, sgn)) for k, sgn in known)
         self.zetas, self.eta, self.tol_pos = zetas, eta, tol_pos
         self._dmin: dict[frozenset[tuple[int, int]], float] = {}
 

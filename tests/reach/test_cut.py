@@ -145,28 +145,6 @@ def test_cut_branches_bound_a_fork_tighter_and_soundly(rules, monkeypatch):
     assert b.clearance_upper_bound >= smin
 
 
-def test_a_line_through_the_target_keeps_its_sign_along_a_start_at_rest():
-    """What a branch keeping mode 1 rests on (``persistent`` rows of ``_fork``): mode 1
-    is overdamped with the paper's gains, so a start at rest moves along the ray to the
-    target, and every line through the target keeps its sign along the first phase."""
-    from mapof_hybrid.sim import simulate
-
-    k_eta, k_d = paper.GAINS.k_eta, paper.GAINS.k_d
-    assert k_d * k_d >= 4 * k_eta
-    rng = np.random.default_rng(9)
-    eta = np.asarray(paper.SCENARIO_2.eta)
-    for s in rng.uniform([-7, -7], [-3, 9], (6, 2)):
-        tr = simulate(paper.SCENARIO_2.with_start((float(s[0]), float(s[1]))), *P)
-        seg = tr.segments[0]
-        t = np.linspace(seg.t0, seg.t1, 200)
-        xi = seg.state(t)[0]
-        for ang in rng.uniform(0, np.pi, 5):
-            nrm = np.array([np.cos(ang), np.sin(ang)])
-            g0 = float(nrm @ (s - eta))
-            g = (xi - eta) @ nrm
-            assert np.all(np.sign(g) == np.sign(g0)) or abs(g0) < 1e-9
-
-
 @pytest.mark.parametrize("rules", ["corollary", "prompt"])
 def test_starts_on_the_fork_line_keep_the_cut_bound(rules):
     """The attack where the cuts are weakest: starts within 1e-7 m of the fork line (found
