@@ -245,17 +245,9 @@ def box_bound(
 
 @dataclass
 class _Ctx:
-    """What every branch of one box shares."""
+    """What every branch of one box shares: the closed loop (``sim``) and its scene."""
 
-    sc: Scenario
-    gains: Gains
-    geometry: Geometry
-    dwell: DwellTimes
-    rules: Rules
-    reading: Reading | Partition
-    horizon: float
-    tol_pos: float
-    tol_vel: float
+    sim: Sim
     rows: Rows
     flows: dict[tuple[int, int], ModeFlow]
     zetas: Array
@@ -287,8 +279,8 @@ def _run(tr: HybridTrajectory, sc: Scenario, gains: Gains, geometry: Geometry,
     rows = rows_of(sc, geometry, reading)
     flows = _flows(gains, geometry, sc, reading)
     zetas, eta = np.asarray(sc.zetas, dtype=float).reshape(-1, 2), np.asarray(sc.eta)
-    ctx = _Ctx(sc, gains, geometry, dwell, rules, reading, horizon, tol_pos, tol_vel, rows,
-               flows, zetas, eta, lo, hi, cols, [MAX_BRANCHES - 1])
+    sim = Sim(sc, gains, geometry, dwell, rules, reading, horizon, tol_pos, tol_vel)
+    ctx = _Ctx(sim, rows, flows, zetas, eta, lo, hi, cols, [MAX_BRANCHES - 1])
     acc = Acc()
     if tr.termination not in (Termination.TARGET_REACHED, Termination.HORIZON):
         raise Undecided(f"centre run ended by {tr.termination.value}", enc)
@@ -324,11 +316,6 @@ class _Starts:
         return _Starts(self.u0 + self.M @ c.w0, self.M @ c.M)
 
 
-def _sim(ctx: _Ctx) -> Sim:
-    return Sim(ctx.sc, ctx.gains, ctx.geometry, ctx.dwell, ctx.rules, ctx.reading,
-               ctx.horizon, ctx.tol_pos, ctx.tol_vel)
-
-
 def _witness(ctx: _Ctx, tr: Run, i: int, to: tuple[int, int] | None, sp: _Starts,
              sub: Enclosure, mode: int) -> Run | None:
     """A run proposing the branch of switch ``i`` to ``to`` (``None``: the branch that
@@ -339,7 +326,7 @@ def _witness(ctx: _Ctx, tr: Run, i: int, to: tuple[int, int] | None, sp: _Starts
     around its centre. None if none takes the branch."""
     from itertools import product
 
-    sim = _sim(ctx)
+    sim = ctx.sim
     mid, half = 0.5 * (ctx.lo + ctx.hi), 0.5 * (ctx.hi - ctx.lo)
     cols = ctx.cols
     seed = i * 7919 + (0 if to is None else 17 * to[0] + to[1])
@@ -520,7 +507,7 @@ def _follow(ctx: _Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
     ``known``: rows whose sign every start has at the enclosure (:class:`~.phase.Phase`).
     """
     rows, flows, zetas, eta = ctx.rows, ctx.flows, ctx.zetas, ctx.eta
-    dwell, rules, horizon = ctx.dwell, ctx.rules, ctx.horizon
+    dwell, rules, horizon = ctx.sim.dwell, ctx.sim.rules, ctx.sim.horizon
     events = list(tr.events)
     for i in range(max(1, i0), len(events)):
         if events[i].t == events[i - 1].t:
@@ -533,7 +520,7 @@ def _follow(ctx: _Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
             flow = flows[(mode, obs_used)]
             dz = dz0 if dz0 is not None else _dwell_table(mode, from_rep, first, dwell,
                                                             rules)
-            ph = Phase(rows, flow, enc, mode, dz, zetas, eta, ctx.tol_pos, known)
+            ph = Phase(rows, flow, enc, mode, dz, zetas, eta, ctx.sim.tol_pos, known)
             t_hi0 = enc.t + enc.t_span
             # elapsed time since the run's own previous switch
             prev = t_prev if t_prev is not None else (events[i - 1].t if i > 0 else 0.0)
@@ -628,13 +615,13 @@ def _tail(ctx: _Ctx, enc: Enclosure, mode: int, obs: int, from_rep: bool, first:
           known: tuple[tuple[int, int], ...], acc: Acc,
           dz0: dict[int, float] | None = None) -> _Outcome:
     """The last phase: until the mode-1 energy certifies the tail, or the horizon."""
-    gains, geometry, horizon = ctx.gains, ctx.geometry, ctx.horizon
+    gains, geometry, horizon = ctx.sim.gains, ctx.sim.geometry, ctx.sim.horizon
     zetas, eta = ctx.zetas, ctx.eta
     obs_used = obs if mode != 1 else -1
     flow = ctx.flows[(mode, obs_used)]
-    dz = dz0 if dz0 is not None else _dwell_table(mode, from_rep, first, ctx.dwell,
-                                                    ctx.rules)
-    ph = Phase(ctx.rows, flow, enc, mode, dz, zetas, eta, ctx.tol_pos, known)
+    dz = dz0 if dz0 is not None else _dwell_table(mode, from_rep, first, ctx.sim.dwell,
+                                                    ctx.sim.rules)
+    ph = Phase(ctx.rows, flow, enc, mode, dz, zetas, eta, ctx.sim.tol_pos, known)
     t_hi0 = enc.t + enc.t_span
     t_lo0 = enc.t - enc.t_span
     a, chunk = 0.0, 1.0
@@ -652,8 +639,8 @@ def _tail(ctx: _Ctx, enc: Enclosure, mode: int, obs: int, from_rep: bool, first:
                 i = int(np.argmax(ok))
                 # steps up to tau[i] are checked (they lie in [a, b])
                 acc.lb = min(acc.lb, float((d_eta - R_E[i]).min()))
-                t_in = _all_in_target(flow, enc, tau[i], t_hi0, horizon, ctx.tol_pos,
-                                      ctx.tol_vel)
+                t_in = _all_in_target(flow, enc, tau[i], t_hi0, horizon, ctx.sim.tol_pos,
+                                      ctx.sim.tol_vel)
                 return _Outcome(acc.lb, acc.ub, t_in, math.inf, 1, "" if t_in else
                                 "target not certified within the horizon")
         if t_lo0 + b >= horizon:
