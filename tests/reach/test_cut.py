@@ -125,7 +125,7 @@ def _sampled_min(lo, hi, rules, n, seed):
                                                for r in rs}
 
 
-@pytest.mark.parametrize("rules", ["corollary", "prompt"])
+@pytest.mark.parametrize("rules", ["corollary", "prompt", "theorem"])
 def test_cut_branches_bound_a_fork_tighter_and_soundly(rules, monkeypatch):
     """Scenario 2 at rest around (-5, 5.14): the wedge line of obstacle 0 at the r_d entry
     parts two sequences inside a 10 cm box. With each branch cut to its own starts the
@@ -145,7 +145,7 @@ def test_cut_branches_bound_a_fork_tighter_and_soundly(rules, monkeypatch):
     assert b.clearance_upper_bound >= smin
 
 
-@pytest.mark.parametrize("rules", ["corollary", "prompt"])
+@pytest.mark.parametrize("rules", ["corollary", "prompt", "theorem"])
 def test_starts_on_the_fork_line_keep_the_cut_bound(rules):
     """The attack where the cuts are weakest: starts within 1e-7 m of the fork line (found
     by bisection at five x across the box, both sides), where the two sequences meet and
