@@ -63,8 +63,9 @@ from ..sim.trajectory import HybridTrajectory, Termination
 from .affine import REL, cell_sets, dist_lower, point_sets
 from .band import cross_band
 from .cut import Cut, circle_constraint, cut, line_constraint
-from .events import Enclosure, GuardRow, cross, expire
-from .phase import DT, Acc, Phase, Undecided
+from .events import Enclosure, GuardRow, cross, cross_return, expire, window_state
+from .graze import window
+from .phase import DT, ON_ROW, Acc, Known, Phase, Straddle, Undecided
 from .proposal import Run, Sim, continued, sampled
 from .result import BoxBound
 from .zonetable import ALL, Rows, rows_of
@@ -422,7 +423,7 @@ def _fork(ctx: _Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
         if (poss == ALL or any(z == mode or z not in (1, 2, 3, 4) or dz[z] > lim
                                for z, _ in poss)):
             raise Undecided(why, enc)
-        known0 = () if crossed is None else (crossed,)
+        known0: tuple[Known, ...] = () if crossed is None else ((*crossed, ON_ROW),)
         plans = [(z, j, False, enc, sp, known0, None) for z, j in sorted(poss)]
         groups = {}
     for (z, j), combs in sorted(groups.items()):
@@ -439,7 +440,8 @@ def _fork(ctx: _Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
         if got is None:
             continue  # no start of the box takes this branch
         sub, spb = got
-        known = ([] if crossed is None else [crossed]) + shared
+        known: list[Known] = ([] if crossed is None else [(*crossed, ON_ROW)])
+        known += shared
         if stay:
             if crossed is None:  # at an expiry every start's clock reads tau_hi
                 dz0 = {zz: (math.inf if zz == mode else max(0.0, d - tau_hi))
@@ -494,8 +496,73 @@ def _fork(ctx: _Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
                     next((o.reason for o in outs if o.reason), ""))
 
 
+def _across(rows: Rows, k: int, side: int, x: Array, eps: float = 1e-4) -> Array:
+    """State ``x`` with its position moved to ``eps`` m on the side ``side`` of row ``k``."""
+    y = np.asarray(x, dtype=float).copy()
+    p = y[:2]
+    if rows.is_line[k]:
+        n = rows.n[k]
+        y[:2] = p - (float(n @ p) - float(rows.k[k]) - side * eps) * n / float(n @ n)
+    else:
+        d = p - rows.c[k]
+        y[:2] = rows.c[k] + (float(rows.r[k]) + side * eps) * d / max(float(np.hypot(*d)),
+                                                                       1e-300)
+    return y
+
+
+def _graze(ctx: _Ctx, tr: Run, i: int, ph: Phase, st: Straddle, obs: int, from_rep: bool,
+           first: bool, acc: Acc, sp: _Starts, loose: bool, t_prev: float | None,
+           prev: float) -> _Outcome:
+    """Split a phase whose set straddles one row at a window switch (:mod:`.graze`):
+    the starts that switch in the window (each at its own crossing, enclosed by
+    :func:`~.events.window_state`) and those that keep the mode (the row known on its
+    side for them up to the window's end). ``i``: index of the run's next switch,
+    ``prev``: the run's time of the phase start."""
+    w = window(ph, st.tau)
+    if isinstance(w, str):
+        raise Undecided(f"{st.reason}; {w}", ph.enc)
+    mode, enc = ph.mode, ph.enc
+    acc.lb = min(acc.lb, w.lb)
+    ev = tr.events[i] if i < len(tr.events) else None
+    centre_in = ev is not None and (int(ev.to_mode), int(ev.obstacle)) == (w.z, w.j) and (
+        w.tau_a - 1e-6 <= ev.t - prev <= w.tau_b + 1e-6)
+    enc_in = window_state(ph.flow, enc, w.tau_a, w.tau_b)
+    plans: list[tuple[bool, Run | None]] = [(True, tr if centre_in else None)]
+    if not w.all_cross:
+        if ctx.budget[0] < 1:
+            raise Undecided(f"{st.reason}; more branches than allowed", enc)
+        ctx.budget[0] -= 1
+        plans.append((False, None if centre_in else tr))
+    outs = []
+    for crosses, run in plans:
+        if run is None:
+            run = _witness(ctx, tr, i, (w.z, w.j) if crosses else None, sp,
+                           enc_in if crosses else enc, mode)
+        if run is None and crosses:
+            # the window's middle state moved across the row (a proposal only: a part
+            # of the enclosure no sampled start reaches, e.g. a remainder straddling)
+            run = continued(ctx.sim, tr, i, _across(ctx.rows, w.k, -w.s0, enc_in.c),
+                            enc_in.t, mode, (w.z, w.j))
+        if run is None:
+            where = f"to mode {w.z}" if crosses else f"keeping mode {mode}"
+            raise Undecided(f"{st.reason}; window switch: no start of the box found taking "
+                             f"its branch {where}", enc)
+        a_b = Acc(acc.lb, math.inf, acc.alive)
+        if crosses:
+            outs.append(_follow(ctx, run, i + 1, enc_in, w.z, w.j, mode == 4, False,
+                                ((w.k, -w.s0, ON_ROW),), a_b, True, sp))
+        else:
+            outs.append(_follow(ctx, run, i, enc, mode, obs, from_rep, first,
+                                (*ph.given, (w.k, w.s0, w.until)), a_b,
+                                loose or run is not tr, sp, t_prev=t_prev, dz0=ph.dz))
+    lb = min([acc.lb, *(o.lb for o in outs)])
+    return _Outcome(lb, min(acc.ub, max(o.ub for o in outs)), all(o.reaches for o in outs),
+                    min(o.t_claim for o in outs), sum(o.branches for o in outs),
+                    next((o.reason for o in outs if o.reason), ""))
+
+
 def _follow(ctx: _Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
-            from_rep: bool, first: bool, known: tuple[tuple[int, int], ...], acc: Acc,
+            from_rep: bool, first: bool, known: tuple[Known, ...], acc: Acc,
             loose: bool, sp: _Starts, t_prev: float | None = None,
             dz0: dict[int, float] | None = None) -> _Outcome:
     """Follow ``tr``'s switches from index ``i0`` (the enclosure is at switch ``i0 - 1``,
@@ -529,7 +596,11 @@ def _follow(ctx: _Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
             d_to = dz[to[0]]
             if not first and 0 < d_to < math.inf and abs(tau_est - d_to) < 1e-7:
                 # dwell expiry at the fixed elapsed time d_to
-                ph.scan(0.0, d_to - 10 * DT, acc, t_hi0, horizon)
+                try:
+                    ph.scan(0.0, d_to - 10 * DT, acc, t_hi0, horizon)
+                except Straddle as st:
+                    return _graze(ctx, tr, i, ph, st, obs, from_rep, first, acc, sp, loose,
+                                  t_prev, prev)
                 gap = cell_sets(flow, point_sets(flow, np.array([d_to - 10 * DT, d_to]),
                                                  enc.c, ph.G))
                 acc.lb = min(acc.lb, float(dist_lower(zetas, gap.pos_c, gap.pos_g,
@@ -552,11 +623,20 @@ def _follow(ctx: _Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
                 xi_sw, v_sw = (a[0] for a in seg.state(np.array([ev.t])))
                 k = _row_at(rows, xi_sw, v_sw)
                 res = cross(flow, enc, _guard(rows, k), tau_est, tol)
+                on = [e[1] for e in ph.given if e[0] == k and len(e) > 2 and e[2] == ON_ROW]
+                if on and isinstance(res, str):
+                    # every start sits on row k at elapsed 0: its return (the exit of a
+                    # short visit) is a root of g's mean slope since then, transversal
+                    # where g itself leaves the row slowly
+                    ret = cross_return(flow, enc, _guard(rows, k), tau_est, -on[0], tol)
+                    if not isinstance(ret, str):
+                        res = ret
+                        ph.hold(k, on[0], ret.held)
                 if isinstance(res, str):  # certify the roots start by start instead
                     alt = cross_band(flow, enc, _guard(rows, k), tau_est, tol,
                                      known=ph.known_until(k))
                     res = alt if not isinstance(alt, str) else f"{res}; {alt}"
-                elif res.enclosure.T[-1] > RT_BAND:
+                elif res.enclosure.T[-1] > RT_BAND and not res.held:
                     # a shallow crossing: one window's slope interval leaves a wide
                     # root remainder, which the next event pays for (a short visit to
                     # r_m whose exit is predicted before its entry); start by start
@@ -569,8 +649,21 @@ def _follow(ctx: _Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
                             res.enclosure):
                         res = alt
                 if isinstance(res, str):
-                    raise Undecided(f"switch at t = {ev.t:.4g} s: {res}", enc)
-                ph.scan(0.0, res.tau_lo, acc, t_hi0, horizon)
+                    # a graze: the set may straddle the guard (some starts cross it,
+                    # some not, and no crossing map exists at the tangency)
+                    probe = Acc(acc.lb, acc.ub, acc.alive)
+                    try:
+                        ph.scan(0.0, tau_est + 0.5, probe, t_hi0, horizon)
+                    except Straddle as st:
+                        acc.lb, acc.ub, acc.alive = probe.lb, probe.ub, probe.alive
+                        return _graze(ctx, tr, i, ph, st, obs, from_rep, first, acc, sp,
+                                      loose, t_prev, prev)
+                    raise Undecided(f"switch at t = {ev.t:.4g} s: {res}", enc) from None
+                try:
+                    ph.scan(0.0, res.tau_lo, acc, t_hi0, horizon)
+                except Straddle as st:
+                    return _graze(ctx, tr, i, ph, st, obs, from_rep, first, acc, sp, loose,
+                                  t_prev, prev)
                 cs = cell_sets(flow, point_sets(flow, np.array([res.tau_lo, res.tau_hi]),
                                                 enc.c, ph.G))
                 S = ph.signs(cs.pos_c, cs.pos_g, cs.pos_err, 1e-9)
@@ -582,8 +675,15 @@ def _follow(ctx: _Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
                 # each start's own crossing (normal speed >= 0.05 m/s), i.e. at the new
                 # enclosure's positions within 1e-6 m, the crossed row on its new side
                 G1 = res.enclosure.generators()
+                m_post = 1e-6
+                if res.slow:
+                    # a return may leave its row slowly: the simulator then reads the
+                    # zone up to 1e-3 s later (``leaving_time``)
+                    e1 = res.enclosure
+                    m_post += 1e-3 * float(np.hypot(*e1.c[2:]) + np.hypot(*e1.X[2:]).sum()
+                                           + np.hypot(*e1.rad[2:]))
                 post = ph.signs(res.enclosure.c[None, :2], G1[None, :2], np.zeros(1),
-                                1e-6)[0]
+                                m_post)[0]
                 pre = S.copy()
                 pre[k], post[k] = -res.slope_sign, res.slope_sign
                 p_pre = rows.possible(tuple(int(x) for x in pre))
@@ -599,22 +699,24 @@ def _follow(ctx: _Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
                                  obs, from_rep, dz, res.tau_lo, res.tau_hi, 1e-6, acc, why,
                                  sp)
                 nxt = res.enclosure
-                known = ((k, res.slope_sign),)
+                known = ((k, res.slope_sign, ON_ROW),)
             from_rep = mode == 4
             mode, obs = to
             first = False
             enc = nxt
             t_prev, dz0 = None, None
-        return _tail(ctx, enc, mode, obs, from_rep, first, known, acc, dz0)
+        return _tail(ctx, tr, enc, mode, obs, from_rep, first, known, acc, sp, loose,
+                     t_prev, dz0)
     except Undecided as u:
         u.ub = acc.ub if math.isfinite(acc.ub) else None
         raise
 
 
-def _tail(ctx: _Ctx, enc: Enclosure, mode: int, obs: int, from_rep: bool, first: bool,
-          known: tuple[tuple[int, int], ...], acc: Acc,
-          dz0: dict[int, float] | None = None) -> _Outcome:
-    """The last phase: until the mode-1 energy certifies the tail, or the horizon."""
+def _tail(ctx: _Ctx, tr: Run, enc: Enclosure, mode: int, obs: int, from_rep: bool,
+          first: bool, known: tuple[Known, ...], acc: Acc, sp: _Starts, loose: bool,
+          t_prev: float | None, dz0: dict[int, float] | None = None) -> _Outcome:
+    """The last phase (after ``tr``'s last switch): until the mode-1 energy certifies
+    the tail, or the horizon; a straddle on the way is split (:func:`_graze`)."""
     gains, geometry, horizon = ctx.sim.gains, ctx.sim.geometry, ctx.sim.horizon
     zetas, eta = ctx.zetas, ctx.eta
     obs_used = obs if mode != 1 else -1
@@ -628,7 +730,13 @@ def _tail(ctx: _Ctx, enc: Enclosure, mode: int, obs: int, from_rep: bool, first:
     d_eta = np.hypot(*(zetas - eta).T) if len(zetas) else np.array([math.inf])
     while True:
         b = a + chunk
-        ph.scan(a, b, acc, t_hi0, horizon)
+        try:
+            ph.scan(a, b, acc, t_hi0, horizon)
+        except Straddle as st:
+            n_ev = len(tr.events)
+            prev = t_prev if t_prev is not None else (tr.events[-1].t if n_ev else 0.0)
+            return _graze(ctx, tr, n_ev, ph, st, obs, from_rep, first, acc, sp, loose,
+                          t_prev, prev)
         if mode == 1:
             tau = np.linspace(a, b, 21)[1:]
             ps = point_sets(flow, tau, enc.c, ph.G, order=2)

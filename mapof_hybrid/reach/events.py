@@ -34,7 +34,7 @@ Archila, Vande Wouwer, Schiffer, Eq. (10), (11), (16); Althoff and Krogh, HSCC 2
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -44,7 +44,8 @@ from .affine import ABS, REL, CellSets, cell_sets, coefficients, map_state, poin
 from .result import GrazingError
 
 __all__ = ["Crossing", "Enclosure", "GuardRow", "cross", "expire", "linear_crossing",
-           "guard_forms", "root_near", "slope_range", "switch_state"]
+           "cross_return", "curvature_range", "guard_forms", "root_near", "slope_range",
+           "switch_state", "window_state"]
 
 Array = NDArray[np.float64]
 
@@ -116,6 +117,12 @@ class Crossing:
     tau_lo: float
     tau_hi: float
     slope_sign: int
+    #: elapsed time up to which every start is still on the row's old side (a return:
+    #: :func:`cross_return`; 0 otherwise)
+    held: float = 0.0
+    #: the normal speed at the row is not certified >= 0.05 m/s (a return leaving it
+    #: slowly): the simulator may read the zone up to 1e-3 s after the crossing
+    slow: bool = False
 
 
 def _g_and_slope(row: GuardRow, p: Array, v: Array) -> tuple[float, float]:
@@ -290,11 +297,12 @@ def cross(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float,
     return switch_state(flow, enc, row, tau_c, rt, cs, sgn)
 
 
-def switch_state(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_c: float, rt: float,
-                 cs: CellSets, sgn: int) -> Crossing:
+def switch_state(flow: ModeFlow, enc: Enclosure, row: GuardRow | None, tau_c: float,
+                 rt: float, cs: CellSets, sgn: int, T: Array | None = None) -> Crossing:
     """The :class:`Crossing` once every start's root is ``tau_c + T u`` within ``rt``.
 
-    ``T`` is the first-order map (:func:`linear_crossing`); ``cs`` (one cell) encloses
+    ``T`` is the first-order map (default: :func:`linear_crossing` of ``row``; ``row``
+    None and ``T`` None: ``T = 0``, :func:`window_state`); ``cs`` (one cell) encloses
     every start over a window holding every root; ``sgn`` the sign of the slope there.
     """
     m = enc.m
@@ -309,8 +317,12 @@ def switch_state(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_c: float, rt
     dfv = np.maximum(np.abs(vb_lo), np.abs(vb_hi))
     dfa = np.maximum(np.abs(ab_lo), np.abs(ab_hi))
     df = np.concatenate([dfv, dfa])
-    grad = np.concatenate([2.0 * (p - row.c) if row.circle else row.n, np.zeros(2)])
-    T, X1 = linear_crossing(Phi, enc.X, grad, f_c, grazing_tol=0.0)
+    if T is not None or row is None:
+        T = np.zeros(m) if T is None else np.asarray(T, dtype=float)
+        X1 = Phi @ enc.X + np.outer(f_c, T)
+    else:
+        grad = np.concatenate([2.0 * (p - row.c) if row.circle else row.n, np.zeros(2)])
+        T, X1 = linear_crossing(Phi, enc.X, grad, f_c, grazing_tol=0.0)
     span = float(np.abs(T).sum() + rt)
     # the same term to second order: fbar - f_c = A (x(tau_c, u) - c1) + (fbar - f(x(tau_c,
     # u))), the first bounded by the rows of A XG (f is affine), the second by the
@@ -336,6 +348,145 @@ def switch_state(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_c: float, rt
     wide = max(span, 1e-6)
     pad = min(PAD, 0.5 * max(tau_c - wide, 0.0))
     return Crossing(nxt, tau_c, tau_c - wide - pad, tau_c + wide, sgn)
+
+
+def curvature_range(row: GuardRow, cs: CellSets) -> tuple[Array, Array]:
+    """Range of ``d^2 g / dt^2`` over each step of ``cs`` (interval arithmetic):
+    ``n . xi''`` for a line, ``2 (|xi'|^2 + (xi - c) . xi'')`` for a circle."""
+    ar = np.abs(cs.acc_g).sum(-1) + cs.acc_err[:, None]
+    if not row.circle:
+        mid = cs.acc_c @ row.n
+        rad = ar @ np.abs(row.n)
+        lo, hi = mid - rad, mid + rad
+    else:
+        pr = np.abs(cs.pos_g).sum(-1) + cs.pos_err[:, None]
+        vr = np.abs(cs.vel_g).sum(-1) + cs.vel_err[:, None]
+        w = cs.pos_c - row.c
+        cands = np.stack([(w - pr) * (cs.acc_c - ar), (w - pr) * (cs.acc_c + ar),
+                          (w + pr) * (cs.acc_c - ar), (w + pr) * (cs.acc_c + ar)])
+        v_lo = np.maximum(np.abs(cs.vel_c) - vr, 0.0)
+        v_hi = np.abs(cs.vel_c) + vr
+        lo = 2.0 * ((v_lo * v_lo).sum(-1) + cands.min(0).sum(-1))
+        hi = 2.0 * ((v_hi * v_hi).sum(-1) + cands.max(0).sum(-1))
+    return lo - REL * np.abs(lo) - 1e-12, hi + REL * np.abs(hi) + 1e-12
+
+
+def _return_forms(flow: ModeFlow, enc: Enclosure, G: Array, row: GuardRow, tau: float
+                  ) -> tuple[float, Array, float, float]:
+    """``H(z) = g(phi(tau, x(z))) - g(x(z))`` as ``H0 + Hlin . z + [-Hq, Hq]`` over the
+    factor box, and the centre's ``dH/dtau`` at ``tau``."""
+    ps = point_sets(flow, np.array([tau]), enc.c, G, order=3)
+    p1, G1 = ps.cen[0, 0] + flow.q, ps.gen[0, 0]
+    v1 = ps.cen[0, 1]
+    p0, G0 = enc.c[:2], G[:2]
+    if row.circle:
+        w1, w0 = p1 - row.c, p0 - row.c
+        H0 = float(w1 @ w1 - w0 @ w0)
+        Hlin = 2.0 * (w1 @ G1 - w0 @ G0)
+        Hq = float(np.abs(G1.T @ G1 - G0.T @ G0).sum())
+        scale = float(w1 @ w1 + w0 @ w0 + (np.abs(G1).sum() + np.abs(G0).sum()) ** 2)
+        dH = float(2.0 * w1 @ v1)
+    else:
+        H0 = float(row.n @ (p1 - p0))
+        Hlin = row.n @ (G1 - G0)
+        Hq = 0.0
+        scale = float(np.abs(row.n) @ (np.abs(p1) + np.abs(p0)))
+        dH = float(row.n @ v1)
+    return H0, Hlin, Hq + REL * scale + ABS * 1e-3, dH
+
+
+def cross_return(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float,
+                 sgn: int, tol: float | None = None, eps_g: float = 1e-9) -> Crossing | str:
+    """Carry ``enc`` through every start's *return* to the row it sits on at elapsed 0
+    (the exit of a security disk right after its entry), to the side ``sgn``.
+
+    Every start has ``g(x) = 0`` at elapsed 0 (within ``eps_g``: the simulator's root), so
+    its return is the root of the divided difference ``q(tau) = (g(phi(tau, x)) - g(x)) /
+    tau`` (``g``'s mean slope since the entry), whose slope ``dq/dtau`` lies in ``[A, B] /
+    2`` when ``g'' in [A, B]`` along ``[0, tau]`` (:func:`curvature_range`). Inside a
+    security disk the repulsion makes ``g`` strongly convex, so the return is a transversal
+    root of ``q`` even where ``g`` leaves the row at a vanishing slope (a short visit):
+    interval Newton as in :func:`cross`, on ``q`` instead of ``g``.
+    """
+    m = enc.m
+    G = enc.generators()
+    e0, v0 = enc.c[:2] - flow.q, enc.c[2:]
+    g_c0 = _g_and_slope(row, enc.c[:2], enc.c[2:])[0]
+    tau_c = max(tau_est, 1e-6)
+    for _ in range(40):  # Newton on the centre's q
+        k = coefficients(flow, np.array([tau_c]), 2)[0]
+        p = flow.q + k[0, 0] * e0 + k[0, 1] * v0
+        v = k[1, 0] * e0 + k[1, 1] * v0
+        g, s = _g_and_slope(row, p, v)
+        q, dq = (g - g_c0) / tau_c, (s * tau_c - (g - g_c0)) / (tau_c * tau_c)
+        if dq == 0.0:
+            break
+        step = q / dq
+        tau_c = max(tau_c - step, 0.5 * tau_c)
+        if abs(step) < 1e-15 * max(1.0, tau_c):
+            break
+    if tol is None:
+        tol = 1e-6 + 1e-6 * tau_est
+    if not (tau_c > 0.0 and abs(tau_c - tau_est) < max(tol, 1e-3 + 0.25 * tau_est)):
+        return f"return: centre's return not found near tau = {tau_est:.6g} s"
+    H0, Hlin, Hq, dH = _return_forms(flow, enc, G, row, tau_c)
+    q0, qlin, qq = H0 / tau_c, Hlin / tau_c, Hq / tau_c
+    s_c = (dH * tau_c - H0) / (tau_c * tau_c)
+    if not s_c * sgn > 0.0:
+        return "return: the centre's mean slope does not turn at the return"
+    # the window [tau_c - width, tau_c + width]: q's slope bounded over [0, tau_c + width]
+    # gives a root bound qmax / smin; accepted once that is inside the window
+    width = 1.2 * (abs(q0) + float(np.abs(qlin).sum()) + qq) / abs(s_c) + 1e-9
+    for _ in range(8):
+        lo, hi = tau_c - width, tau_c + width
+        if lo <= 0.0:
+            return "return: window reaches the phase start"
+        qmax = abs(q0) + float(np.abs(qlin).sum()) + qq + eps_g / lo
+        cells = cell_sets(flow, point_sets(flow, np.linspace(0.0, hi, 2 * SUB + 1), enc.c, G))
+        c_lo, c_hi = curvature_range(row, cells)
+        A, B = 0.5 * float(c_lo.min()), 0.5 * float(c_hi.max())
+        if A <= 0.0 <= B:
+            return f"return: curvature [{2 * A:.3g}, {2 * B:.3g}] of the guard contains 0"
+        smin = min(abs(A), abs(B))
+        if qmax / smin < width:
+            break
+        width = 1.05 * qmax / smin + 1e-9
+    else:
+        return "return: window did not converge"
+    if (A > 0) != (sgn > 0):
+        return "return: the guard's curvature turns it the other way"
+    dev = max(abs(1.0 / A - 1.0 / s_c), abs(1.0 / B - 1.0 / s_c))
+    rt = (abs(q0) + float(np.abs(qlin[m:]).sum()) + qq + eps_g / lo) / abs(s_c) + qmax * dev
+    rt = rt * (1.0 + REL) + 1e-13 * max(1.0, tau_c)
+    cs = cell_sets(flow, point_sets(flow, np.array([lo, hi]), enc.c, G))
+    T = -qlin[:m] / s_c
+    res = switch_state(flow, enc, row, tau_c, rt, cs, sgn, T=T)
+    sub = cell_sets(flow, point_sets(flow, np.linspace(lo, hi, SUB + 1), enc.c, G))
+    sl, sh = slope_range(row, sub)
+    plo, phi = _box(cs.pos_c[0] - row.c, cs.pos_g[0], cs.pos_err[0])
+    gnorm = 2.0 * float(np.hypot(*np.maximum(np.abs(plo), np.abs(phi)))) if row.circle else 1.0
+    slow = not (sgn * sl > 0.05 * gnorm * (1.0 + REL) and sgn * sh > 0)
+    # q is monotone on (0, hi] with its one root at tau_c + T u within rt: g keeps its
+    # old side before that, in particular up to tau_c - (sum |T| + rt) (and lo)
+    return replace(res, held=max(lo, tau_c - float(np.abs(T).sum() + rt)), slow=slow)
+
+
+def window_state(flow: ModeFlow, enc: Enclosure, tau_a: float, tau_b: float) -> Enclosure:
+    """Every start's state at its own switch time, somewhere in ``[tau_a, tau_b]`` of
+    elapsed time (a window switch, :mod:`mapof_hybrid.reach.graze`).
+
+    No map of the switch time is assumed (at a tangency it has none): with
+    ``tau_m, h`` the window's middle and half-width and ``theta in [-1, 1]`` a new factor,
+    ``tau(u) = tau_m + h theta`` and ``x = phi(tau_m, x_k(u)) + h theta fbar``, ``fbar`` in
+    the hull of the vector field over the window: the state's linear part ``Phi X_k``,
+    the factor ``h f_c`` shared with the switch time, the rest a remainder
+    ``h max |f - f_c|`` (:func:`switch_state` with ``T = 0``, ``rt = h``).
+    """
+    if not 0.0 <= tau_a < tau_b:
+        raise ValueError(f"window [{tau_a}, {tau_b}] is not an interval of elapsed time >= 0")
+    tau_m, h = 0.5 * (tau_a + tau_b), 0.5 * (tau_b - tau_a)
+    cs = cell_sets(flow, point_sets(flow, np.array([tau_a, tau_b]), enc.c, enc.generators()))
+    return switch_state(flow, enc, None, tau_m, h * (1.0 + 1e-12), cs, 0).enclosure
 
 
 def linear_crossing(Phi: Array, X: Array, grad: Array, f: Array,

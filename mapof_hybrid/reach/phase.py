@@ -30,7 +30,7 @@ from .affine import ABS, REL, CellSets, cell_sets, dist_lower, dist_upper, line_
 from .events import Enclosure
 from .zonetable import ALL, Rows
 
-__all__ = ["Acc", "DT", "Phase", "Undecided"]
+__all__ = ["Acc", "DT", "Known", "ON_ROW", "Phase", "Straddle", "Undecided"]
 
 Array = NDArray[np.float64]
 
@@ -40,11 +40,29 @@ H0 = 0.02
 LEVELS = 3
 #: Time margin on dwell comparisons, s (the supervisor's own tolerance is 1e-12 t).
 DT = 1e-9
+#: A row whose sign every start of a set has: ``(row, sign)`` while its slope keeps
+#: the sign, ``(row, sign, until)`` also up to elapsed ``until`` (a branch's definition;
+#: ``until =`` :data:`ON_ROW`: every start sits on the row at elapsed 0, having crossed
+#: it to the side ``sign``).
+Known = tuple[int, int] | tuple[int, int, float]
+#: ``until`` of a row just crossed (:data:`Known`).
+ON_ROW = -1.0
+
+
 class Undecided(Exception):
     def __init__(self, reason: str, enc: Enclosure | None = None) -> None:
         super().__init__(reason)
         self.reason, self.enc = reason, enc
         self.ub: float | None = None
+
+
+class Straddle(Undecided):
+    """A phase's zone not certified on the step ``[tau, tau2]`` of elapsed time (the
+    first such step of a scan; :mod:`.graze` may still split the set there)."""
+
+    def __init__(self, reason: str, enc: Enclosure, tau: float, tau2: float) -> None:
+        super().__init__(reason, enc)
+        self.tau, self.tau2 = tau, tau2
 
 
 @dataclass
@@ -61,16 +79,27 @@ class Phase:
 
     def __init__(self, rows: Rows, flow: ModeFlow, enc: Enclosure, mode: int,
                  dz: dict[int, float], zetas: Array, eta: Array, tol_pos: float,
-                 known: tuple[tuple[int, int], ...] = ()) -> None:
+                 known: tuple[Known, ...] = ()) -> None:
         self.rows, self.flow, self.enc, self.mode, self.dz = rows, flow, enc, mode, dz
         self.G = enc.generators()
         # rows whose sign every start of the set has at elapsed 0: the guard just crossed
         # (every start sits on it and leaves it to the side ``sign``) and the rows a fork
         # cut the set by (every start of the branch is on the side ``sign``); the sign
-        # holds while the row's slope keeps it (up to ``tau_g``)
-        self.known = tuple((k, sgn, self._leave_time(k, sgn)) for k, sgn in known)
+        # holds while the row's slope keeps it (up to ``tau_g``), and, for a branch
+        # defined by the row (the starts that do not cross it, :mod:`.graze`), up to
+        # the ``until`` it gives
+        self.known = tuple(
+            (e[0], e[1], max(self._leave_time(e[0], e[1], len(e) > 2 and e[2] == ON_ROW),
+                             e[2] if len(e) > 2 else 0.0))  # type: ignore[misc]
+            for e in known)
+        self.given = known
         self.zetas, self.eta, self.tol_pos = zetas, eta, tol_pos
         self._dmin: dict[frozenset[tuple[int, int]], float] = {}
+
+    def hold(self, k: int, sign: int, until: float) -> None:
+        """Row ``k`` keeps ``sign`` for every start up to elapsed ``until`` (proved by the
+        caller, e.g. a return crossing's window)."""
+        self.known = (*self.known, (k, sign, until))
 
     def apply_known(self, S: NDArray[np.int8], b: Array) -> None:
         """Set the known rows' signs in ``S`` (N, K) on the steps ending by ``b`` (N,)."""
@@ -129,13 +158,42 @@ class Phase:
         """Elapsed time up to which row ``k``'s sign is known (0: not known)."""
         return max((t for r, _, t in self.known if r == k), default=0.0)
 
-    def _leave_time(self, k: int, sign: int) -> float:
+    def _curvature(self, k: int, cs: CellSets) -> tuple[Array, Array]:
+        """Range of ``d^2 g_k / dt^2`` over each step: ``n . xi''`` for a line,
+        ``2 (|xi'|^2 + (xi - c) . xi'')`` for a circle (interval arithmetic)."""
+        R = self.rows
+        if R.is_line[k]:
+            lo, hi = line_range(R.n[k][None], np.zeros(1), cs.acc_c, cs.acc_g, cs.acc_err)
+            return lo[:, 0], hi[:, 0]
+        pr = np.abs(cs.pos_g).sum(-1) + cs.pos_err[:, None]
+        vr = np.abs(cs.vel_g).sum(-1) + cs.vel_err[:, None]
+        ar = np.abs(cs.acc_g).sum(-1) + cs.acc_err[:, None]
+        w = cs.pos_c - R.c[k]
+        cands = np.stack([(w - pr) * (cs.acc_c - ar), (w - pr) * (cs.acc_c + ar),
+                          (w + pr) * (cs.acc_c - ar), (w + pr) * (cs.acc_c + ar)])
+        v_lo = np.maximum(np.abs(cs.vel_c) - vr, 0.0)
+        v_hi = np.abs(cs.vel_c) + vr
+        lo = 2.0 * ((v_lo * v_lo).sum(-1) + cands.min(0).sum(-1))
+        hi = 2.0 * ((v_hi * v_hi).sum(-1) + cands.max(0).sum(-1))
+        return lo - REL * np.abs(lo) - 1e-12, hi + REL * np.abs(hi) + 1e-12
+
+    def _leave_time(self, k: int, sign: int, on_row: bool = False) -> float:
+        """Elapsed time up to which row ``k`` provably keeps ``sign`` on the set: while
+        its slope has the sign on every step; for a row just crossed (``on_row``: every
+        start on it at elapsed 0, its slope there of the sign or 0), also while the
+        second derivative has the sign (``sign g`` starts at 0, non-decreasing, then
+        strictly convex: positive after 0)."""
         # fine steps first: a short visit to r_m turns back within milliseconds
-        tau = np.concatenate([np.linspace(0.0, 0.01, 21), np.linspace(0.0125, 0.2, 16)])
+        tau = np.concatenate([np.linspace(0.0, 0.01, 21), np.linspace(0.0125, 0.2, 16),
+                              np.linspace(0.25, 1.0, 16)])
         cs = cell_sets(self.flow, point_sets(self.flow, tau, self.enc.c, self.G))
         lo, hi = self._slopes(k, cs)
         good = lo > 0 if sign > 0 else hi < 0
         n_ok = len(good) if good.all() else int(np.argmin(good))
+        if on_row:
+            lo2, hi2 = self._curvature(k, cs)
+            good2 = lo2 > 0 if sign > 0 else hi2 < 0
+            n_ok = max(n_ok, len(good2) if good2.all() else int(np.argmin(good2)))
         return float(tau[n_ok])
 
     def _fails(self, tau: Array) -> tuple[NDArray[np.bool_], Array, NDArray[np.bool_]]:
@@ -209,5 +267,6 @@ class Phase:
             acc.ub = min(acc.ub, float(ub[i]))
         if fail.any():
             i = int(np.argmax(fail))
-            raise Undecided(f"mode {self.mode}: zone not certified on elapsed "
-                             f"[{tau[i]:.4g}, {tau[i + 1]:.4g}] s", self.enc)
+            raise Straddle(f"mode {self.mode}: zone not certified on elapsed "
+                           f"[{tau[i]:.4g}, {tau[i + 1]:.4g}] s", self.enc, float(tau[i]),
+                           float(tau[i + 1]))
