@@ -412,7 +412,7 @@ def _fork(ctx: _Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
                 break
             (z, j), = p
             groups.setdefault((z, j), []).append(comb)
-    plans: list[tuple[int, int, bool, Enclosure, _Starts, tuple[tuple[int, int], ...],
+    plans: list[tuple[int, int, bool, Enclosure, _Starts, tuple[Known, ...],
                       dict[int, float] | None]] = []
     if not cuttable:
         # a circle's sign (or too many lines) decides the branch: no cut; every switch

@@ -90,7 +90,7 @@ class Phase:
         # the ``until`` it gives
         self.known = tuple(
             (e[0], e[1], max(self._leave_time(e[0], e[1], len(e) > 2 and e[2] == ON_ROW),
-                             e[2] if len(e) > 2 else 0.0))  # type: ignore[misc]
+                             e[2] if len(e) > 2 else 0.0))
             for e in known)
         self.given = known
         self.zetas, self.eta, self.tol_pos = zetas, eta, tol_pos
