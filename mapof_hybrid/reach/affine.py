@@ -165,14 +165,26 @@ def cell_sets(flow: ModeFlow, ps: PointSets) -> CellSets:
     return CellSets(ps.tau[:-1], ps.tau[1:], pc + flow.q, pg, pe, vc, vg, ve, ac, ag, ae)
 
 
-def dist_lower(z: Array, cen: Array, gen: Array, err: Array) -> Array:
+def dist_lower(z: Array, cen: Array, gen: Array, err: Array, min_only: bool = False
+               ) -> Array:
     """Lower bounds ``(N, J)`` of the distance of points ``z`` (J, 2) to each set.
 
     The set ``i`` is the zonotope ``cen[i] + gen[i] u`` inflated by ``err[i]``.
+    ``min_only``: only the smallest entry is wanted exactly; entries whose triangle
+    bound ``|z - cen| - sum |g| - err`` exceeds the smallest ``|z - cen|`` (no entry can
+    be below that, so they are not the smallest) keep the triangle bound, a valid but
+    looser one (the fan of separating directions runs only where it can matter).
     """
     w = z[None, :, :] - cen[:, None, :]  # (N, J, 2)
     dw = np.hypot(w[..., 0], w[..., 1])
     ext = np.hypot(gen[:, 0], gen[:, 1]).sum(-1)  # (N,)
+    if min_only and dw.size:
+        tri = dw - ext[:, None] - err[:, None]
+        near = np.flatnonzero((tri <= dw.min()).any(axis=1))
+        out = np.maximum(tri - REL * (dw + ext[:, None]) - ABS, 0.0)
+        if len(near) < len(cen):
+            out[near] = dist_lower(z, cen[near], gen[near], err[near])
+            return out
     th = np.arctan2(ext[:, None], np.maximum(dw, 1e-300))
     th = np.minimum(th, 0.5 * np.pi)
     base = np.arctan2(w[..., 1], w[..., 0])

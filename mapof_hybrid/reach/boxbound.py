@@ -26,15 +26,19 @@ the zone is 1 forever, mode 1 holds, every start converges to the target, and th
 clearance of the tail is at least ``min_j |eta - zeta_j| - sqrt(2 E / k_eta)``.
 
 A crossing the one-window argument refuses (a shallow entry into or exit from a
-security disk) is certified start by start near each start's own predicted root
-(:func:`mapof_hybrid.reach.band.cross_band`). Where the zone after a switch differs
+security disk) is certified as the return of a short visit where every start sat on the
+row at the phase start (:func:`mapof_hybrid.reach.events.cross_return`: the root of the
+guard's mean slope since then), else start by start near each start's own predicted
+root (:func:`mapof_hybrid.reach.band.cross_band`). A phase whose set straddles one row
+(some starts graze a circle, some pass it) is split at the window in which that row is
+uncertain (:mod:`mapof_hybrid.reach.graze`): the starts that switch there, each at its own
+crossing, and those that keep the mode. Where the zone after a switch differs
 inside the box but each possibility is a switch allowed at once (a wedge line at an
 ``r_d`` entry), every possibility is followed on the whole enclosure, its sequence
 proposed by a start of the box that takes it (``BoxBound.branches``, at most
-:data:`MAX_BRANCHES`). What is still not the same for the whole box (a fork into no
-switch, a straddled guard, a zone ambiguous where it matters) leaves the result
-undecided, with the start coordinate that contributes most to the enclosure as
-``split_hint``.
+:data:`MAX_BRANCHES`). What is still not the same for the whole box (a straddle over two
+rows at once, a zone ambiguous where it matters) leaves the result undecided, with the
+start coordinate that contributes most to the enclosure as ``split_hint``.
 
 Units: m, s.
 
@@ -46,7 +50,7 @@ Archila, Vande Wouwer, Schiffer, Eq. (10)-(13), (16)-(19), Section V (mu = 5 cm)
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import cast
 
 import numpy as np
@@ -62,11 +66,11 @@ from ..sim.flow import ModeFlow, mode_flow
 from ..sim.trajectory import HybridTrajectory, Termination
 from .affine import REL, cell_sets, dist_lower, point_sets
 from .band import cross_band
-from .cut import Cut, circle_constraint, cut, line_constraint
+from .branch import Ctx, Outcome, Starts, across, cut_by, witness
 from .events import Enclosure, GuardRow, cross, cross_return, expire, window_state
 from .graze import window
 from .phase import DT, ON_ROW, Acc, Known, Phase, Straddle, Undecided
-from .proposal import Run, Sim, continued, sampled
+from .proposal import Run, Sim, continued
 from .result import BoxBound
 from .zonetable import ALL, Rows, rows_of
 
@@ -244,35 +248,6 @@ def box_bound(
                         split_hint=_hint(u.enc, cols), reason=u.reason)
 
 
-@dataclass
-class _Ctx:
-    """What every branch of one box shares: the closed loop (``sim``) and its scene."""
-
-    sim: Sim
-    rows: Rows
-    flows: dict[tuple[int, int], ModeFlow]
-    zetas: Array
-    eta: Array
-    lo: Array
-    hi: Array
-    cols: list[int]  # the start coordinates the box is wide in (its first factors)
-    budget: list[int]  # branches still allowed (a shared counter)
-
-    @property
-    def n_w(self) -> int:
-        return len(self.cols)
-
-
-@dataclass(frozen=True)
-class _Outcome:
-    lb: float
-    ub: float  # inf: none
-    reaches: bool
-    t_claim: float
-    branches: int
-    reason: str
-
-
 def _run(tr: HybridTrajectory, sc: Scenario, gains: Gains, geometry: Geometry,
          dwell: DwellTimes,
          rules: Rules, reading: Reading | Partition, enc: Enclosure, horizon: float,
@@ -281,7 +256,7 @@ def _run(tr: HybridTrajectory, sc: Scenario, gains: Gains, geometry: Geometry,
     flows = _flows(gains, geometry, sc, reading)
     zetas, eta = np.asarray(sc.zetas, dtype=float).reshape(-1, 2), np.asarray(sc.eta)
     sim = Sim(sc, gains, geometry, dwell, rules, reading, horizon, tol_pos, tol_vel)
-    ctx = _Ctx(sim, rows, flows, zetas, eta, lo, hi, cols, [MAX_BRANCHES - 1])
+    ctx = Ctx(sim, rows, flows, zetas, eta, lo, hi, cols, [MAX_BRANCHES - 1])
     acc = Acc()
     if tr.termination not in (Termination.TARGET_REACHED, Termination.HORIZON):
         raise Undecided(f"centre run ended by {tr.termination.value}", enc)
@@ -297,7 +272,7 @@ def _run(tr: HybridTrajectory, sc: Scenario, gains: Gains, geometry: Geometry,
         raise Undecided("active obstacle of the start box not certified", enc)
     n = len(cols)
     out = _follow(ctx, tr, 0, enc, mode, obs, False, True, (), acc, False,
-                  _Starts(np.zeros(n), np.eye(n)))
+                  Starts(np.zeros(n), np.eye(n)))
     ub = out.ub if math.isfinite(out.ub) else None
     if ub is not None:
         ub = max(ub, out.lb)
@@ -305,81 +280,10 @@ def _run(tr: HybridTrajectory, sc: Scenario, gains: Gains, geometry: Geometry,
                     reason=out.reason)
 
 
-@dataclass(frozen=True)
-class _Starts:
-    """The starts a branch follows: box offsets ``u = u0 + M w``, ``w in [-1, 1]^n``
-    (the enclosure's first ``n`` factors; a fork's cuts re-parameterise them)."""
-
-    u0: Array
-    M: Array
-
-    def then(self, c: Cut) -> _Starts:
-        return _Starts(self.u0 + self.M @ c.w0, self.M @ c.M)
-
-
-def _witness(ctx: _Ctx, tr: Run, i: int, to: tuple[int, int] | None, sp: _Starts,
-             sub: Enclosure, mode: int) -> Run | None:
-    """A run proposing the branch of switch ``i`` to ``to`` (``None``: the branch that
-    keeps ``mode``), :mod:`.proposal`: batch-kernel runs of the branch's own starts (the
-    centre and corners of its parameter set, seeded random ones), the run continued from
-    the branch enclosure's centre at the switch (``sub``), then runs of the box's
-    corners, edge midpoints and random starts, then of boxes 2, 4 and 8 times as wide
-    around its centre. None if none takes the branch."""
-    from itertools import product
-
-    sim = ctx.sim
-    mid, half = 0.5 * (ctx.lo + ctx.hi), 0.5 * (ctx.hi - ctx.lo)
-    cols = ctx.cols
-    seed = i * 7919 + (0 if to is None else 17 * to[0] + to[1])
-    rng = np.random.default_rng(seed)
-    n = len(cols)
-    # the branch's own starts draw from their own stream (the box's draws stay as before)
-    r_own = np.random.default_rng([seed, 1])
-    W = np.vstack([np.zeros(n), 0.9 * np.array(list(product((-1.0, 1.0), repeat=n))),
-                   r_own.uniform(-1.0, 1.0, (24, n))])
-    own = []
-    for w in W:
-        p = mid.copy()
-        p[cols] += half[cols] * (sp.u0 + sp.M @ w)
-        own.append(p)
-    got: Run | None = sampled(sim, tr, i, to, [own])
-    if got is None:
-        got = continued(sim, tr, i, sub.c, sub.t, mode, to)
-    if got is not None:
-        return got
-    tries: list[list[Array]] = []
-    for grow in (1.0, 2.0, 4.0, 8.0):
-        lo, hi = mid - grow * half, mid + grow * half
-        sides = [sorted({float(a), float(b), float(0.5 * (a + b))})
-                 for a, b in zip(lo, hi, strict=True)]
-        tries.append([np.array(p) for p in product(*sides)] + list(
-            lo + (hi - lo) * rng.random((32, 4))))
-    return sampled(sim, tr, i, to, tries)
-
-
-def _cut_by(ctx: _Ctx, enc: Enclosure, sp: _Starts, rows_: list[int],
-            signs: tuple[int, ...] | list[int], margin: float
-            ) -> tuple[Enclosure, _Starts] | None:
-    """``enc`` cut to the starts on the side ``signs`` of each row (:mod:`.cut`);
-    ``None`` if no start is."""
-    R = ctx.rows
-    sub = enc
-    for r, sgn in zip(rows_, signs, strict=True):
-        if R.is_line[r]:
-            a, beta = line_constraint(sub, ctx.n_w, R.n[r], float(R.k[r]), sgn, margin)
-        else:
-            a, beta = circle_constraint(sub, ctx.n_w, R.c[r], float(R.r[r]), sgn, margin)
-        ct = cut(sub, ctx.n_w, a, beta)
-        if ct is None:
-            return None
-        sub, sp = ct.enclosure, sp.then(ct)
-    return sub, sp
-
-
-def _fork(ctx: _Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
+def _fork(ctx: Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
           crossed: tuple[int, int] | None, mode: int, obs: int, from_rep: bool,
           dz: dict[int, float], tau_lo: float, tau_hi: float, margin: float, acc: Acc,
-          why: str, sp: _Starts) -> _Outcome:
+          why: str, sp: Starts) -> Outcome:
     """Follow every branch of a switch whose zone differs inside the box.
 
     ``enc``: every start's state at its own switch (a crossing of row ``crossed[0]`` to
@@ -400,7 +304,7 @@ def _fork(ctx: _Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
     cuttable = bool(free) and len(free) <= 3
     if cuttable:
         for comb in product((-1, 1), repeat=len(free)):
-            if _cut_by(ctx, enc, sp, free, comb, margin) is None:
+            if cut_by(ctx, enc, sp, free, comb, margin) is None:
                 continue  # no start of the box has these signs
             full = sv.copy()
             full[free] = comb
@@ -412,7 +316,7 @@ def _fork(ctx: _Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
                 break
             (z, j), = p
             groups.setdefault((z, j), []).append(comb)
-    plans: list[tuple[int, int, bool, Enclosure, _Starts, tuple[Known, ...],
+    plans: list[tuple[int, int, bool, Enclosure, Starts, tuple[Known, ...],
                       dict[int, float] | None]] = []
     if not cuttable:
         # a circle's sign (or too many lines) decides the branch: no cut; every switch
@@ -435,7 +339,7 @@ def _fork(ctx: _Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
         # cut the branch's starts out by the row signs its completions share
         shared = [(r, combs[0][col]) for col, r in enumerate(free)
                   if len({c[col] for c in combs}) == 1]
-        got = _cut_by(ctx, enc, sp, [r for r, _ in shared], [g for _, g in shared],
+        got = cut_by(ctx, enc, sp, [r for r, _ in shared], [g for _, g in shared],
                       margin)
         if got is None:
             continue  # no start of the box takes this branch
@@ -469,7 +373,7 @@ def _fork(ctx: _Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
         own = not stay and (z, j) == (int(ev.to_mode), int(ev.obstacle))
         run: Run | None = tr
         if not (own and len(plans) == 1):
-            run = _witness(ctx, tr, i, None if stay else (z, j), sp_b, sub_b, mode)
+            run = witness(ctx, tr, i, None if stay else (z, j), sp_b, sub_b, mode)
         if run is None:
             where = f"keeping mode {mode}" if stay else f"to mode {z}"
             raise Undecided(f"{why}; no start of the box found taking its branch {where}",
@@ -491,80 +395,90 @@ def _fork(ctx: _Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
     # every start takes one branch: lower bounds meet, upper bounds join
     lb = min([acc.lb, *(o.lb for o in outs)])
     ub_b = max(o.ub for o in outs)
-    return _Outcome(lb, min(acc.ub, ub_b), all(o.reaches for o in outs),
+    return Outcome(lb, min(acc.ub, ub_b), all(o.reaches for o in outs),
                     min(o.t_claim for o in outs), sum(o.branches for o in outs),
                     next((o.reason for o in outs if o.reason), ""))
 
 
-def _across(rows: Rows, k: int, side: int, x: Array, eps: float = 1e-4) -> Array:
-    """State ``x`` with its position moved to ``eps`` m on the side ``side`` of row ``k``."""
-    y = np.asarray(x, dtype=float).copy()
-    p = y[:2]
-    if rows.is_line[k]:
-        n = rows.n[k]
-        y[:2] = p - (float(n @ p) - float(rows.k[k]) - side * eps) * n / float(n @ n)
-    else:
-        d = p - rows.c[k]
-        y[:2] = rows.c[k] + (float(rows.r[k]) + side * eps) * d / max(float(np.hypot(*d)),
-                                                                       1e-300)
-    return y
-
-
-def _graze(ctx: _Ctx, tr: Run, i: int, ph: Phase, st: Straddle, obs: int, from_rep: bool,
-           first: bool, acc: Acc, sp: _Starts, loose: bool, t_prev: float | None,
-           prev: float) -> _Outcome:
+def _graze(ctx: Ctx, tr: Run, i: int, ph: Phase, st: Straddle, obs: int, from_rep: bool,
+           first: bool, acc: Acc, sp: Starts, loose: bool, t_prev: float | None,
+           prev: float) -> Outcome:
     """Split a phase whose set straddles one row at a window switch (:mod:`.graze`):
     the starts that switch in the window (each at its own crossing, enclosed by
-    :func:`~.events.window_state`) and those that keep the mode (the row known on its
-    side for them up to the window's end). ``i``: index of the run's next switch,
-    ``prev``: the run's time of the phase start."""
+    :func:`~.events.window_state`; cut by the sign of a line that decides their zone)
+    and those that keep the mode (the row known on its side for them up to the window's
+    end). ``i``: index of the run's next switch, ``prev``: the run's time of the phase
+    start."""
     w = window(ph, st.tau)
     if isinstance(w, str):
         raise Undecided(f"{st.reason}; {w}", ph.enc)
     mode, enc = ph.mode, ph.enc
     acc.lb = min(acc.lb, w.lb)
     ev = tr.events[i] if i < len(tr.events) else None
-    centre_in = ev is not None and (int(ev.to_mode), int(ev.obstacle)) == (w.z, w.j) and (
-        w.tau_a - 1e-6 <= ev.t - prev <= w.tau_b + 1e-6)
+    centre_to = None
+    if ev is not None and w.tau_a - 1e-6 <= ev.t - prev <= w.tau_b + 1e-6:
+        centre_to = (int(ev.to_mode), int(ev.obstacle))
     enc_in = window_state(ph.flow, enc, w.tau_a, w.tau_b)
-    plans: list[tuple[bool, Run | None]] = [(True, tr if centre_in else None)]
+    # (kept mode?, zone, enclosure, starts, known rows at the branch start)
+    plans: list[tuple[bool, tuple[int, int], Enclosure, Starts, tuple[Known, ...]]] = []
+    for ls, zj in sorted(w.across.items()):
+        known: tuple[Known, ...] = ((w.k, -w.s0, ON_ROW),)
+        sub, sp_b = enc_in, sp
+        if w.split is not None:
+            # the zone is read within 1 ms of the crossing (a graze leaves slowly)
+            vmax = float(np.hypot(*enc_in.c[2:]) + np.hypot(*enc_in.X[2:]).sum()
+                         + np.hypot(*enc_in.rad[2:]))
+            got = cut_by(ctx, enc_in, sp, [w.split], [ls], 1e-6 + 1e-3 * vmax)
+            if got is None:
+                continue
+            sub, sp_b = got
+            known = (*known, (w.split, ls))
+        plans.append((False, zj, sub, sp_b, known))
     if not w.all_cross:
-        if ctx.budget[0] < 1:
-            raise Undecided(f"{st.reason}; more branches than allowed", enc)
-        ctx.budget[0] -= 1
-        plans.append((False, None if centre_in else tr))
+        plans.append((True, (mode, obs), enc, sp, (*ph.given, (w.k, w.s0, w.until))))
+    if ctx.budget[0] < len(plans) - 1:
+        raise Undecided(f"{st.reason}; more branches than allowed", enc)
+    ctx.budget[0] -= len(plans) - 1
     outs = []
-    for crosses, run in plans:
+    for stay, zj, sub, sp_b, known in plans:
+        # the centre's run proposes the branch it takes (a proposal needs no guarantee)
+        run: Run | None = tr if (centre_to is None if stay else zj == centre_to) else None
         if run is None:
-            run = _witness(ctx, tr, i, (w.z, w.j) if crosses else None, sp,
-                           enc_in if crosses else enc, mode)
-        if run is None and crosses:
+            # starts around the box only for a branch that switches into a new row (a
+            # sliver of the box grazing a disk): a kept mode no start of the box takes,
+            # or a return across the row just crossed right after crossing it (the set
+            # straddles it by its remainder), is seldom proposed by them (measured: 1 of
+            # 150 unknown leaves decided, at a third of the time of the others)
+            reentry = w.tau_a == 0.0 and any(
+                e[0] == w.k and len(e) > 2 and e[2] == ON_ROW for e in ph.given)
+            run = witness(ctx, tr, i, None if stay else zj, sp_b, sub, mode,
+                          grow=not (stay or reentry))
+        if run is None and not stay:
             # the window's middle state moved across the row (a proposal only: a part
             # of the enclosure no sampled start reaches, e.g. a remainder straddling)
-            run = continued(ctx.sim, tr, i, _across(ctx.rows, w.k, -w.s0, enc_in.c),
-                            enc_in.t, mode, (w.z, w.j))
+            run = continued(ctx.sim, tr, i, across(ctx.rows, w.k, -w.s0, sub.c),
+                            sub.t, mode, zj)
         if run is None:
-            where = f"to mode {w.z}" if crosses else f"keeping mode {mode}"
+            where = f"keeping mode {mode}" if stay else f"to mode {zj[0]}"
             raise Undecided(f"{st.reason}; window switch: no start of the box found taking "
                              f"its branch {where}", enc)
         a_b = Acc(acc.lb, math.inf, acc.alive)
-        if crosses:
-            outs.append(_follow(ctx, run, i + 1, enc_in, w.z, w.j, mode == 4, False,
-                                ((w.k, -w.s0, ON_ROW),), a_b, True, sp))
-        else:
-            outs.append(_follow(ctx, run, i, enc, mode, obs, from_rep, first,
-                                (*ph.given, (w.k, w.s0, w.until)), a_b,
+        if stay:
+            outs.append(_follow(ctx, run, i, enc, mode, obs, from_rep, first, known, a_b,
                                 loose or run is not tr, sp, t_prev=t_prev, dz0=ph.dz))
+        else:
+            outs.append(_follow(ctx, run, i + 1, sub, zj[0], zj[1], mode == 4, False, known,
+                                a_b, True, sp_b))
     lb = min([acc.lb, *(o.lb for o in outs)])
-    return _Outcome(lb, min(acc.ub, max(o.ub for o in outs)), all(o.reaches for o in outs),
-                    min(o.t_claim for o in outs), sum(o.branches for o in outs),
-                    next((o.reason for o in outs if o.reason), ""))
+    return Outcome(lb, min(acc.ub, max(o.ub for o in outs)), all(o.reaches for o in outs),
+                   min(o.t_claim for o in outs), sum(o.branches for o in outs),
+                   next((o.reason for o in outs if o.reason), ""))
 
 
-def _follow(ctx: _Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
+def _follow(ctx: Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
             from_rep: bool, first: bool, known: tuple[Known, ...], acc: Acc,
-            loose: bool, sp: _Starts, t_prev: float | None = None,
-            dz0: dict[int, float] | None = None) -> _Outcome:
+            loose: bool, sp: Starts, t_prev: float | None = None,
+            dz0: dict[int, float] | None = None) -> Outcome:
     """Follow ``tr``'s switches from index ``i0`` (the enclosure is at switch ``i0 - 1``,
     or, with ``t_prev``, at a fork that kept the mode, centre time ``t_prev``, dwells
     ``dz0``).
@@ -712,9 +626,9 @@ def _follow(ctx: _Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
         raise
 
 
-def _tail(ctx: _Ctx, tr: Run, enc: Enclosure, mode: int, obs: int, from_rep: bool,
-          first: bool, known: tuple[Known, ...], acc: Acc, sp: _Starts, loose: bool,
-          t_prev: float | None, dz0: dict[int, float] | None = None) -> _Outcome:
+def _tail(ctx: Ctx, tr: Run, enc: Enclosure, mode: int, obs: int, from_rep: bool,
+          first: bool, known: tuple[Known, ...], acc: Acc, sp: Starts, loose: bool,
+          t_prev: float | None, dz0: dict[int, float] | None = None) -> Outcome:
     """The last phase (after ``tr``'s last switch): until the mode-1 energy certifies
     the tail, or the horizon; a straddle on the way is split (:func:`_graze`)."""
     gains, geometry, horizon = ctx.sim.gains, ctx.sim.geometry, ctx.sim.horizon
@@ -749,10 +663,10 @@ def _tail(ctx: _Ctx, tr: Run, enc: Enclosure, mode: int, obs: int, from_rep: boo
                 acc.lb = min(acc.lb, float((d_eta - R_E[i]).min()))
                 t_in = _all_in_target(flow, enc, tau[i], t_hi0, horizon, ctx.sim.tol_pos,
                                       ctx.sim.tol_vel)
-                return _Outcome(acc.lb, acc.ub, t_in, math.inf, 1, "" if t_in else
+                return Outcome(acc.lb, acc.ub, t_in, math.inf, 1, "" if t_in else
                                 "target not certified within the horizon")
         if t_lo0 + b >= horizon:
             t_claim = max(0.0, min(horizon, t_lo0 + b))
-            return _Outcome(acc.lb, acc.ub, False, t_claim, 1,
+            return Outcome(acc.lb, acc.ub, False, t_claim, 1,
                             "horizon reached before the target was certified")
         a = b

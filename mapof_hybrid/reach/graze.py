@@ -40,15 +40,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .affine import cell_sets, dist_lower, point_sets
+from .affine import CellSets, cell_sets, dist_lower, point_sets
 from .phase import DT, Phase
 
 __all__ = ["PEEK", "STEP", "Window", "window"]
 
 #: Grid step on which the window is found, s.
 STEP = 2e-3
-#: Longest window searched, s.
-SPAN = 2.0
+#: Grid first searched for the window, then the longest, s.
+FIRST, SPAN = 0.3, 1.0
+#: How a window still open at the grid's end is reported (then the longer grid is tried).
+_OPEN = "window: row still uncertain"
 #: How long after a crossing the simulator may read the zone (``leaving_time``'s
 #: ``h_max``, 1e-3 s), with room, s.
 PEEK = 2e-3
@@ -66,8 +68,12 @@ class Window:
         The window, elapsed s; every start that switches in it crosses row ``k`` there.
     until : float
         Up to this elapsed time row ``k`` keeps ``s0`` for the starts that do not switch.
-    z, j : int
-        Zone and active obstacle on the other side of row ``k``.
+    across : dict
+        The (zone, obstacle) on the other side of row ``k``, by the sign of ``split``
+        (key 0 when there is no ``split``); only the signs some step has.
+    split : int or None
+        A line row also uncertain in the window that decides the zone across (an
+        ``r_d`` entry next to a wedge line): the starts that switch are cut by its sign.
     all_cross : bool
         Every start switches in the window (the set is on the other side after it).
     lb : float
@@ -79,8 +85,8 @@ class Window:
     tau_a: float
     tau_b: float
     until: float
-    z: int
-    j: int
+    across: dict[int, tuple[int, int]]
+    split: int | None
     all_cross: bool
     lb: float
 
@@ -89,21 +95,39 @@ def window(ph: Phase, tau_f: float) -> Window | str:
     """The window switch of ``ph`` around its first uncertain step at ``tau_f``, or why
     the straddle is not one (module docstring)."""
     t0 = max(0.0, tau_f - 0.05)
-    n = int(np.ceil(SPAN / STEP))
-    tau = t0 + STEP * np.arange(n + 1, dtype=float)
-    cs = cell_sets(ph.flow, point_sets(ph.flow, tau, ph.enc.c, ph.G))
-    S = ph.signs(cs.pos_c, cs.pos_g, cs.pos_err)
-    ph.apply_known(S, cs.b)
-    unc = S == 0
-    f = min(int(np.searchsorted(tau, tau_f, side="right")) - 1, n - 1)
-    rows_f = np.flatnonzero(unc[max(f - 1, 0):f + 2].any(axis=0))
-    if len(rows_f) != 1:
-        return f"window: {len(rows_f)} rows uncertain at elapsed {tau_f:.4g} s, not one"
-    k = int(rows_f[0])
+    why = ""
+    for span in (FIRST, SPAN):  # most windows close within the first grid
+        n = int(np.ceil(span / STEP))
+        tau = t0 + STEP * np.arange(n + 1, dtype=float)
+        cs = cell_sets(ph.flow, point_sets(ph.flow, tau, ph.enc.c, ph.G))
+        S = ph.signs(cs.pos_c, cs.pos_g, cs.pos_err)
+        ph.apply_known(S, cs.b)
+        unc = S == 0
+        f = min(int(np.searchsorted(tau, tau_f, side="right")) - 1, n - 1)
+        rows_f = [int(r) for r in np.flatnonzero(unc[max(f - 1, 0):f + 2].any(axis=0))]
+        if not 1 <= len(rows_f) <= 2:
+            return (f"window: {len(rows_f)} rows uncertain at elapsed {tau_f:.4g} s, "
+                    f"not one or two")
+        why = ""
+        for k in rows_f:
+            got = _window_on(ph, tau, cs, S, unc, f, k, t0)
+            if isinstance(got, Window):
+                return got
+            why = why or got
+        if not why.startswith(_OPEN):
+            break
+    return why
+
+
+def _window_on(ph: Phase, tau: np.ndarray, cs: CellSets, S: np.ndarray, unc: np.ndarray,
+               f: int, k: int, t0: float) -> Window | str:
+    n = len(tau) - 1
     col = unc[:, k]
     i_a = max(f - 1, 0)
-    while not col[i_a]:
+    while i_a < n and not col[i_a]:
         i_a += 1
+    if i_a > f + 1 or i_a >= n:
+        return "window: row not uncertain at the failing step"
     while i_a > 0 and col[i_a - 1]:
         i_a -= 1
     if i_a > 0:
@@ -119,34 +143,47 @@ def window(ph: Phase, tau_f: float) -> Window | str:
     while i_b < n - 1 and col[i_b + 1]:
         i_b += 1
     if i_b >= n - 1:
-        return f"window: row still uncertain {tau[-1] - tau[i_a]:.3g} s on"
+        return f"{_OPEN} {tau[-1] - tau[i_a]:.3g} s on"
     s1 = int(S[i_b + 1, k])
     tau_a, tau_b = float(tau[i_a]), float(tau[i_b + 1])
     # every step the window's crossings and zone readings touch
     last = min(n - 1, i_b + 1 + int(np.ceil(PEEK / STEP)))
     idx = np.arange(i_a, last + 1)
-    if np.delete(unc[idx], k, axis=1).any():
-        return "window: another row uncertain in the window"
-    z_in: set[tuple[int, int]] = set()
+    others = [int(r) for r in np.flatnonzero(np.delete(unc[idx], k, axis=1).any(axis=0))]
+    others = [r + (r >= k) for r in others]
+    if len(others) > 1 or (others and not ph.rows.is_line[others[0]]):
+        return "window: another row than one line uncertain in the window"
+    split = others[0] if others else None
+    across: dict[int, set[tuple[int, int]]] = {}
     for i in idx:
         for side in ((s0, -s0) if i <= i_b else (s1,)):
-            sv = S[i].copy()
-            sv[k] = side
-            p = ph.rows.possible(tuple(int(x) for x in sv))
-            if side == s0:
-                # no switch on this side while the window lasts (the mode itself, or
-                # a held zone whose dwell runs past the step)
-                if ph.dmin(p) <= tau[i + 1] + DT:
-                    return "window: a switch is possible on the side before the row"
-            else:
-                z_in |= set(p) if p else {(0, -1)}
-    if len(z_in) != 1:
-        return f"window: the zone across the row not one ({sorted(z_in)})"
-    (z, j), = z_in
-    if z not in (1, 2, 3, 4) or z == ph.mode:
-        return f"window: the zone across the row is {z}, not another mode"
-    if ph.dz[z] > 0.0 and ph.dz[z] > tau_a - DT:
-        return f"window: the switch to mode {z} is held by a dwell in the window"
-    lb = float(dist_lower(ph.zetas, cs.pos_c[idx], cs.pos_g[idx], cs.pos_err[idx]).min())
+            for ls in ((0,) if split is None else
+                       ((-1, 1) if S[i, split] == 0 else (int(S[i, split]),))):
+                sv = S[i].copy()
+                sv[k] = side
+                if split is not None:
+                    sv[split] = ls
+                p = ph.rows.possible(tuple(int(x) for x in sv))
+                if side == s0:
+                    # no switch on this side while the window lasts (the mode itself,
+                    # or a held zone whose dwell runs past the step)
+                    if ph.dmin(p) <= tau[i + 1] + DT:
+                        return "window: a switch is possible on the side before the row"
+                else:
+                    across.setdefault(ls, set()).update(set(p) if p else {(0, -1)})
+    zones: dict[int, tuple[int, int]] = {}
+    for ls, zs in across.items():
+        if len(zs) != 1:
+            return f"window: the zone across the row not one ({sorted(zs)})"
+        (z, j), = zs
+        if z not in (1, 2, 3, 4) or z == ph.mode:
+            return f"window: the zone across the row is {z}, not another mode"
+        if ph.dz[z] > 0.0 and ph.dz[z] > tau_a - DT:
+            return f"window: the switch to mode {z} is held by a dwell in the window"
+        zones[ls] = (z, j)
+    if not zones:
+        return "window: no step has the other side"
+    lb = float(dist_lower(ph.zetas, cs.pos_c[idx], cs.pos_g[idx], cs.pos_err[idx],
+                          min_only=True).min())
     until = float(tau[min(n, i_b + 2)])
-    return Window(k, s0, tau_a, tau_b, until, z, j, s1 != s0, lb)
+    return Window(k, s0, tau_a, tau_b, until, zones, split, s1 != s0, lb)

@@ -207,7 +207,7 @@ class Phase:
         dm = np.array([self.dmin(self.rows.possible(tuple(int(x) for x in S[i])))
                        for i in first])[inv.ravel()]
         fail = np.asarray(dm <= cs.b + DT, dtype=bool)
-        lb = dist_lower(self.zetas, cs.pos_c, cs.pos_g, cs.pos_err).min(axis=1)
+        lb = dist_lower(self.zetas, cs.pos_c, cs.pos_g, cs.pos_err, min_only=True).min(axis=1)
         near_t = np.asarray(dist_lower(self.eta[None], cs.pos_c, cs.pos_g,
                                        cs.pos_err)[:, 0] <= self.tol_pos, dtype=bool)
         return fail, lb, near_t

@@ -109,13 +109,16 @@ def sampled(sim: Sim, tr: Run, i: int, to: tuple[int, int] | None,
     that keeps the mode (switch ``i``, if any, is not ``tr``'s within 10 ms)."""
     want = [_key(e) for e in tr.events[:i]] + ([] if to is None else [to])
     t_i = tr.events[i].t if i < len(tr.events) else np.inf
+    # only the first i + 1 switches are compared: runs up to 5 s past the proposing
+    # run's switch i suffice (a run's cost grows with its switches)
+    horizon = min(sim.horizon, t_i + 5.0)
     for pts in tries:
         scs = sim.scenarios(pts)
         # events only (building every run's trajectory was a fifth of a box's time);
         # the run that takes the branch is rerun in full
         for sc, r in zip(scs, simulate_batch(
                 scs, sim.gains, sim.geometry, sim.dwell, reading=sim.reading,
-                rules=sim.rules, horizon=sim.horizon, tol_pos=sim.tol_pos,
+                rules=sim.rules, horizon=horizon, tol_pos=sim.tol_pos,
                 tol_vel=sim.tol_vel), strict=True):
             if r.termination not in (Termination.TARGET_REACHED, Termination.HORIZON):
                 continue

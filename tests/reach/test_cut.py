@@ -15,7 +15,7 @@ from scipy.optimize import linprog
 
 from mapof_hybrid.model import paper
 from mapof_hybrid.reach import box_bound
-from mapof_hybrid.reach import boxbound as bb
+from mapof_hybrid.reach import branch as bb
 from mapof_hybrid.reach.cut import (
     Cut,
     circle_constraint,
