@@ -106,8 +106,8 @@ def witness(ctx: Ctx, tr: Run, i: int, to: tuple[int, int] | None, sp: Starts,
     if got is not None or not grow:
         return got
     tries: list[list[Array]] = []
-    for grow in (1.0, 2.0, 4.0, 8.0):
-        lo, hi = mid - grow * half, mid + grow * half
+    for f in (1.0, 2.0, 4.0, 8.0):
+        lo, hi = mid - f * half, mid + f * half
         sides = [sorted({float(a), float(b), float(0.5 * (a + b))})
                  for a, b in zip(lo, hi, strict=True)]
         tries.append([np.array(p) for p in product(*sides)] + list(
