@@ -146,7 +146,7 @@ def centre_root(flow: ModeFlow, c: Array, row: GuardRow, tau_est: float) -> floa
             break
         step = g / s
         tau -= step
-        if not (math.isfinite(tau) and -1.0 < tau < 1e3 + 100.0 * tau_est):
+        if not (math.isfinite(tau) and -1.0 < tau < 10.0 + 2.0 * tau_est):
             return -1.0  # diverged (no root near the estimate): root_near refuses it
         if abs(step) < 1e-15 * max(1.0, tau):
             break
@@ -426,7 +426,7 @@ def cross_return(flow: ModeFlow, enc: Enclosure, row: GuardRow, tau_est: float,
             break
         step = q / dq
         tau_c = max(tau_c - step, 0.5 * tau_c)
-        if not (math.isfinite(tau_c) and tau_c < 1e3 + 100.0 * tau_est):
+        if not (math.isfinite(tau_c) and tau_c < 10.0 + 2.0 * tau_est):
             return f"return: Newton diverged from tau = {tau_est:.6g} s"
         if abs(step) < 1e-15 * max(1.0, tau_c):
             break
