@@ -67,9 +67,9 @@ from ..sim.trajectory import HybridTrajectory, Termination
 from .affine import REL, cell_sets, dist_lower, point_sets
 from .band import cross_band
 from .branch import Ctx, Outcome, Starts, across, cut_by, witness
-from .events import Enclosure, GuardRow, cross, cross_return, expire, window_state
+from .events import Enclosure, cross, cross_return, expire, window_state
 from .graze import window
-from .phase import DT, ON_ROW, Acc, Known, Phase, Straddle, Undecided
+from .phase import DT, ON_ROW, Acc, Known, Phase, Straddle, Undecided, guard_row
 from .proposal import Run, Sim, continued
 from .result import BoxBound
 from .zonetable import ALL, Rows, rows_of
@@ -134,12 +134,6 @@ def _dwell_table(mode: int, from_rep: bool, first: bool, dwell: DwellTimes,
 def _extent(enc: Enclosure) -> float:
     """Size of an enclosure's positions: sum of its generators' lengths and the rest's."""
     return float(np.hypot(enc.X[0], enc.X[1]).sum() + np.hypot(enc.rad[0], enc.rad[1]))
-
-
-def _guard(rows: Rows, i: int) -> GuardRow:
-    if rows.is_line[i]:
-        return GuardRow(False, rows.n[i], float(rows.k[i]), np.zeros(2), 0.0)
-    return GuardRow(True, np.zeros(2), 0.0, rows.c[i], float(rows.r[i]))
 
 
 def _row_at(rows: Rows, xi: Array, v: Array) -> int:
@@ -536,18 +530,18 @@ def _follow(ctx: Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
                 seg = next(s for s in tr.segments if s.t0 <= ev.t <= s.t1)
                 xi_sw, v_sw = (a[0] for a in seg.state(np.array([ev.t])))
                 k = _row_at(rows, xi_sw, v_sw)
-                res = cross(flow, enc, _guard(rows, k), tau_est, tol)
+                res = cross(flow, enc, guard_row(rows, k), tau_est, tol)
                 on = [e[1] for e in ph.given if e[0] == k and len(e) > 2 and e[2] == ON_ROW]
                 if on and isinstance(res, str):
                     # every start sits on row k at elapsed 0: its return (the exit of a
                     # short visit) is a root of g's mean slope since then, transversal
                     # where g itself leaves the row slowly
-                    ret = cross_return(flow, enc, _guard(rows, k), tau_est, -on[0], tol)
+                    ret = cross_return(flow, enc, guard_row(rows, k), tau_est, -on[0], tol)
                     if not isinstance(ret, str):
                         res = ret
                         ph.hold(k, on[0], ret.held)
                 if isinstance(res, str):  # certify the roots start by start instead
-                    alt = cross_band(flow, enc, _guard(rows, k), tau_est, tol,
+                    alt = cross_band(flow, enc, guard_row(rows, k), tau_est, tol,
                                      known=ph.known_until(k))
                     res = alt if not isinstance(alt, str) else f"{res}; {alt}"
                 elif res.enclosure.T[-1] > RT_BAND and not res.held:
@@ -556,7 +550,7 @@ def _follow(ctx: Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
                     # r_m whose exit is predicted before its entry); start by start
                     # may be tighter (kept if its positions are smaller: its window is
                     # longer, so its other remainders are larger)
-                    alt = cross_band(flow, enc, _guard(rows, k), tau_est, tol,
+                    alt = cross_band(flow, enc, guard_row(rows, k), tau_est, tol,
                                      known=ph.known_until(k),
                                      max_eps=float(res.enclosure.T[-1]))
                     if not isinstance(alt, str) and _extent(alt.enclosure) < _extent(

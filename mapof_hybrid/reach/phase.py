@@ -27,10 +27,10 @@ from numpy.typing import NDArray
 
 from ..sim.flow import ModeFlow
 from .affine import ABS, REL, CellSets, cell_sets, dist_lower, dist_upper, line_range, point_sets
-from .events import Enclosure
+from .events import Enclosure, GuardRow, curvature_range
 from .zonetable import ALL, Rows
 
-__all__ = ["Acc", "DT", "Known", "ON_ROW", "Phase", "Straddle", "Undecided"]
+__all__ = ["Acc", "DT", "Known", "ON_ROW", "Phase", "Straddle", "Undecided", "guard_row"]
 
 Array = NDArray[np.float64]
 
@@ -47,6 +47,13 @@ DT = 1e-9
 Known = tuple[int, int] | tuple[int, int, float]
 #: ``until`` of a row just crossed (:data:`Known`).
 ON_ROW = -1.0
+
+
+def guard_row(rows: Rows, k: int) -> GuardRow:
+    """Row ``k`` of the zone boundaries as a :class:`~.events.GuardRow`."""
+    if rows.is_line[k]:
+        return GuardRow(False, rows.n[k], float(rows.k[k]), np.zeros(2), 0.0)
+    return GuardRow(True, np.zeros(2), 0.0, rows.c[k], float(rows.r[k]))
 
 
 class Undecided(Exception):
@@ -158,25 +165,6 @@ class Phase:
         """Elapsed time up to which row ``k``'s sign is known (0: not known)."""
         return max((t for r, _, t in self.known if r == k), default=0.0)
 
-    def _curvature(self, k: int, cs: CellSets) -> tuple[Array, Array]:
-        """Range of ``d^2 g_k / dt^2`` over each step: ``n . xi''`` for a line,
-        ``2 (|xi'|^2 + (xi - c) . xi'')`` for a circle (interval arithmetic)."""
-        R = self.rows
-        if R.is_line[k]:
-            lo, hi = line_range(R.n[k][None], np.zeros(1), cs.acc_c, cs.acc_g, cs.acc_err)
-            return lo[:, 0], hi[:, 0]
-        pr = np.abs(cs.pos_g).sum(-1) + cs.pos_err[:, None]
-        vr = np.abs(cs.vel_g).sum(-1) + cs.vel_err[:, None]
-        ar = np.abs(cs.acc_g).sum(-1) + cs.acc_err[:, None]
-        w = cs.pos_c - R.c[k]
-        cands = np.stack([(w - pr) * (cs.acc_c - ar), (w - pr) * (cs.acc_c + ar),
-                          (w + pr) * (cs.acc_c - ar), (w + pr) * (cs.acc_c + ar)])
-        v_lo = np.maximum(np.abs(cs.vel_c) - vr, 0.0)
-        v_hi = np.abs(cs.vel_c) + vr
-        lo = 2.0 * ((v_lo * v_lo).sum(-1) + cands.min(0).sum(-1))
-        hi = 2.0 * ((v_hi * v_hi).sum(-1) + cands.max(0).sum(-1))
-        return lo - REL * np.abs(lo) - 1e-12, hi + REL * np.abs(hi) + 1e-12
-
     def _leave_time(self, k: int, sign: int, on_row: bool = False) -> float:
         """Elapsed time up to which row ``k`` provably keeps ``sign`` on the set: while
         its slope has the sign on every step; for a row just crossed (``on_row``: every
@@ -191,7 +179,7 @@ class Phase:
         good = lo > 0 if sign > 0 else hi < 0
         n_ok = len(good) if good.all() else int(np.argmin(good))
         if on_row:
-            lo2, hi2 = self._curvature(k, cs)
+            lo2, hi2 = curvature_range(guard_row(self.rows, k), cs)
             good2 = lo2 > 0 if sign > 0 else hi2 < 0
             n_ok = max(n_ok, len(good2) if good2.all() else int(np.argmin(good2)))
         return float(tau[n_ok])
