@@ -430,6 +430,8 @@ def _graze(ctx: Ctx, tr: Run, i: int, ph: Phase, st: Straddle, obs: int, from_re
         plans.append((False, zj, sub, sp_b, known))
     if not w.all_cross:
         plans.append((True, (mode, obs), enc, sp, (*ph.given, (w.k, w.s0, w.until))))
+    if not plans:
+        raise Undecided(f"{st.reason}; window switch: no branch holds a start", enc)
     if ctx.budget[0] < len(plans) - 1:
         raise Undecided(f"{st.reason}; more branches than allowed", enc)
     ctx.budget[0] -= len(plans) - 1
