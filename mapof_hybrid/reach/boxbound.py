@@ -399,10 +399,9 @@ def _graze(ctx: Ctx, tr: Run, i: int, ph: Phase, st: Straddle, obs: int, from_re
            prev: float) -> Outcome:
     """Split a phase whose set straddles one row at a window switch (:mod:`.graze`):
     the starts that switch in the window (each at its own crossing, enclosed by
-    :func:`~.events.window_state`; cut by the sign of a line that decides their zone)
-    and those that keep the mode (the row known on its side for them up to the window's
-    end). ``i``: index of the run's next switch, ``prev``: the run's time of the phase
-    start."""
+    :func:`~.events.window_state`) and those that keep the mode (the row known on its
+    side for them up to the window's end). ``i``: index of the run's next switch,
+    ``prev``: the run's time of the phase start."""
     w = window(ph, st.tau)
     if isinstance(w, str):
         raise Undecided(f"{st.reason}; {w}", ph.enc)
@@ -414,24 +413,10 @@ def _graze(ctx: Ctx, tr: Run, i: int, ph: Phase, st: Straddle, obs: int, from_re
         centre_to = (int(ev.to_mode), int(ev.obstacle))
     enc_in = window_state(ph.flow, enc, w.tau_a, w.tau_b)
     # (kept mode?, zone, enclosure, starts, known rows at the branch start)
-    plans: list[tuple[bool, tuple[int, int], Enclosure, Starts, tuple[Known, ...]]] = []
-    for ls, zj in sorted(w.across.items()):
-        known: tuple[Known, ...] = ((w.k, -w.s0, ON_ROW),)
-        sub, sp_b = enc_in, sp
-        if w.split is not None:
-            # the zone is read within 1 ms of the crossing (a graze leaves slowly)
-            vmax = float(np.hypot(*enc_in.c[2:]) + np.hypot(*enc_in.X[2:]).sum()
-                         + np.hypot(*enc_in.rad[2:]))
-            got = cut_by(ctx, enc_in, sp, [w.split], [ls], 1e-6 + 1e-3 * vmax)
-            if got is None:
-                continue
-            sub, sp_b = got
-            known = (*known, (w.split, ls))
-        plans.append((False, zj, sub, sp_b, known))
+    plans: list[tuple[bool, tuple[int, int], Enclosure, Starts, tuple[Known, ...]]] = [
+        (False, (w.z, w.j), enc_in, sp, ((w.k, -w.s0, ON_ROW),))]
     if not w.all_cross:
         plans.append((True, (mode, obs), enc, sp, (*ph.given, (w.k, w.s0, w.until))))
-    if not plans:
-        raise Undecided(f"{st.reason}; window switch: no branch holds a start", enc)
     if ctx.budget[0] < len(plans) - 1:
         raise Undecided(f"{st.reason}; more branches than allowed", enc)
     ctx.budget[0] -= len(plans) - 1

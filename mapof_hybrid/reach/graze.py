@@ -68,12 +68,8 @@ class Window:
         The window, elapsed s; every start that switches in it crosses row ``k`` there.
     until : float
         Up to this elapsed time row ``k`` keeps ``s0`` for the starts that do not switch.
-    across : dict
-        The (zone, obstacle) on the other side of row ``k``, by the sign of ``split``
-        (key 0 when there is no ``split``); only the signs some step has.
-    split : int or None
-        A line row also uncertain in the window that decides the zone across (an
-        ``r_d`` entry next to a wedge line): the starts that switch are cut by its sign.
+    z, j : int
+        The (zone, obstacle) on the other side of row ``k``.
     all_cross : bool
         Every start switches in the window (the set is on the other side after it).
     lb : float
@@ -85,8 +81,8 @@ class Window:
     tau_a: float
     tau_b: float
     until: float
-    across: dict[int, tuple[int, int]]
-    split: int | None
+    z: int
+    j: int
     all_cross: bool
     lb: float
 
@@ -149,41 +145,29 @@ def _window_on(ph: Phase, tau: np.ndarray, cs: CellSets, S: np.ndarray, unc: np.
     # every step the window's crossings and zone readings touch
     last = min(n - 1, i_b + 1 + int(np.ceil(PEEK / STEP)))
     idx = np.arange(i_a, last + 1)
-    others = [int(r) for r in np.flatnonzero(np.delete(unc[idx], k, axis=1).any(axis=0))]
-    others = [r + (r >= k) for r in others]
-    if len(others) > 1 or (others and not ph.rows.is_line[others[0]]):
-        return "window: another row than one line uncertain in the window"
-    split = others[0] if others else None
-    across: dict[int, set[tuple[int, int]]] = {}
+    if np.delete(unc[idx], k, axis=1).any():
+        return "window: another row uncertain in the window"
+    across: set[tuple[int, int]] = set()
     for i in idx:
         for side in ((s0, -s0) if i <= i_b else (s1,)):
-            for ls in ((0,) if split is None else
-                       ((-1, 1) if S[i, split] == 0 else (int(S[i, split]),))):
-                sv = S[i].copy()
-                sv[k] = side
-                if split is not None:
-                    sv[split] = ls
-                p = ph.rows.possible(tuple(int(x) for x in sv))
-                if side == s0:
-                    # no switch on this side while the window lasts (the mode itself,
-                    # or a held zone whose dwell runs past the step)
-                    if ph.dmin(p) <= tau[i + 1] + DT:
-                        return "window: a switch is possible on the side before the row"
-                else:
-                    across.setdefault(ls, set()).update(set(p) if p else {(0, -1)})
-    zones: dict[int, tuple[int, int]] = {}
-    for ls, zs in across.items():
-        if len(zs) != 1:
-            return f"window: the zone across the row not one ({sorted(zs)})"
-        (z, j), = zs
-        if z not in (1, 2, 3, 4) or z == ph.mode:
-            return f"window: the zone across the row is {z}, not another mode"
-        if ph.dz[z] > 0.0 and ph.dz[z] > tau_a - DT:
-            return f"window: the switch to mode {z} is held by a dwell in the window"
-        zones[ls] = (z, j)
-    if not zones:
-        return "window: no step has the other side"
+            sv = S[i].copy()
+            sv[k] = side
+            p = ph.rows.possible(tuple(int(x) for x in sv))
+            if side == s0:
+                # no switch on this side while the window lasts (the mode itself, or a
+                # held zone whose dwell runs past the step)
+                if ph.dmin(p) <= tau[i + 1] + DT:
+                    return "window: a switch is possible on the side before the row"
+            else:
+                across |= set(p) if p else {(0, -1)}
+    if len(across) != 1:
+        return f"window: the zone across the row not one ({sorted(across)})"
+    (z, j), = across
+    if z not in (1, 2, 3, 4) or z == ph.mode:
+        return f"window: the zone across the row is {z}, not another mode"
+    if ph.dz[z] > 0.0 and ph.dz[z] > tau_a - DT:
+        return f"window: the switch to mode {z} is held by a dwell in the window"
     lb = float(dist_lower(ph.zetas, cs.pos_c[idx], cs.pos_g[idx], cs.pos_err[idx],
                           min_only=True).min())
     until = float(tau[min(n, i_b + 2)])
-    return Window(k, s0, tau_a, tau_b, until, zones, split, s1 != s0, lb)
+    return Window(k, s0, tau_a, tau_b, until, z, j, s1 != s0, lb)
