@@ -66,7 +66,7 @@ from ..sim.flow import ModeFlow, mode_flow
 from ..sim.trajectory import HybridTrajectory, Termination
 from .affine import REL, cell_sets, dist_lower, point_sets
 from .band import cross_band
-from .branch import Ctx, Outcome, Starts, across, cut_by, witness
+from .branch import Ctx, Outcome, Starts, across, cut_by, straddle_score, witness
 from .events import Enclosure, cross, cross_return, expire, window_state
 from .graze import window
 from .phase import DT, ON_ROW, Acc, Known, Phase, Straddle, Undecided, guard_row
@@ -146,7 +146,9 @@ def _row_at(rows: Rows, xi: Array, v: Array) -> int:
     return int(np.argmin(np.where(rows.is_line, lin, circ) / np.maximum(sl, 1e-300)))
 
 
-def _hint(enc: Enclosure | None, cols: list[int]) -> int | None:
+def _hint(enc: Enclosure | None, cols: list[int], score: Array | None = None) -> int | None:
+    if score is not None and len(score) == len(cols):
+        return cols[int(np.argmax(score))]  # across the rows straddled (straddle_score)
     if enc is None or not cols:
         return cols[0] if cols else None
     k = len(cols)  # the start offsets (later columns are factors of switch remainders)
@@ -239,7 +241,7 @@ def box_bound(
                     cols, lo_, hi_)
     except Undecided as u:
         return BoxBound(None, u.ub, False, 0.0,
-                        split_hint=_hint(u.enc, cols), reason=u.reason)
+                        split_hint=_hint(u.enc, cols, u.score), reason=u.reason)
 
 
 def _run(tr: HybridTrajectory, sc: Scenario, gains: Gains, geometry: Geometry,
@@ -404,7 +406,8 @@ def _graze(ctx: Ctx, tr: Run, i: int, ph: Phase, st: Straddle, obs: int, from_re
     ``prev``: the run's time of the phase start."""
     w = window(ph, st.tau)
     if isinstance(w, str):
-        raise Undecided(f"{st.reason}; {w}", ph.enc)
+        raise Undecided(f"{st.reason}; {w}", ph.enc,
+                        straddle_score(ctx, ph, st.tau, st.tau2, sp))
     mode, enc = ph.mode, ph.enc
     acc.lb = min(acc.lb, w.lb)
     ev = tr.events[i] if i < len(tr.events) else None
@@ -442,7 +445,8 @@ def _graze(ctx: Ctx, tr: Run, i: int, ph: Phase, st: Straddle, obs: int, from_re
         if run is None:
             where = f"keeping mode {mode}" if stay else f"to mode {zj[0]}"
             raise Undecided(f"{st.reason}; window switch: no start of the box found taking "
-                             f"its branch {where}", enc)
+                             f"its branch {where}", enc,
+                             straddle_score(ctx, ph, st.tau, st.tau2, sp))
         a_b = Acc(acc.lb, math.inf, acc.alive)
         if stay:
             outs.append(_follow(ctx, run, i, enc, mode, obs, from_rep, first, known, a_b,

@@ -21,12 +21,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..sim.flow import ModeFlow
+from .affine import cell_sets, point_sets
 from .cut import Cut, circle_constraint, cut, line_constraint
 from .events import Enclosure
+from .phase import Phase
 from .proposal import Run, Sim, continued, sampled
 from .zonetable import Rows
 
-__all__ = ["Ctx", "Outcome", "Starts", "across", "cut_by", "witness"]
+__all__ = ["Ctx", "Outcome", "Starts", "across", "cut_by", "straddle_score", "witness"]
 
 Array = NDArray[np.float64]
 
@@ -146,3 +148,38 @@ def across(rows: Rows, k: int, side: int, x: Array, eps: float = 1e-4) -> Array:
         y[:2] = rows.c[k] + (float(rows.r[k]) + side * eps) * d / max(float(np.hypot(*d)),
                                                                        1e-300)
     return y
+
+
+def straddle_score(ctx: Ctx, ph: Phase, tau: float, tau2: float, sp: Starts) -> Array | None:
+    """Which box coordinate moves the rows ``ph``'s set straddles on the step
+    ``[tau, tau2]`` of elapsed time: per column of ``ctx.cols``, the share
+    ``|dg_k/du_i| / sum_i |dg_k/du_i|`` of each uncertain row ``k``'s spread over the
+    set (``g_k`` a line's offset or a circle's distance, linearised at the set's
+    centre; ``u`` the box offsets, through the branch's cuts ``sp``), summed over the
+    rows. Halving the box across the coordinate with the largest score separates the
+    starts on either side of a row; halving along a row leaves both halves straddling
+    it. None if no row is uncertain there or the set does not move it."""
+    n = ctx.n_w
+    if n == 0:
+        return None
+    cs = cell_sets(ph.flow, point_sets(ph.flow, np.array([tau, max(tau2, tau + 1e-9)]),
+                                       ph.enc.c, ph.G))
+    S = ph.signs(cs.pos_c, cs.pos_g, cs.pos_err)
+    ph.apply_known(S, cs.b)
+    R = ctx.rows
+    # d(position)/d(box offset u): the set's first n factors are w, u = u0 + M w
+    P = cs.pos_g[0][:, :n] @ np.linalg.pinv(sp.M)
+    score = np.zeros(n)
+    for k in np.flatnonzero(S[0] == 0):
+        if R.is_line[k]:
+            grad = R.n[k]
+        else:
+            d = cs.pos_c[0] - R.c[k]
+            nd = float(np.hypot(*d))
+            if nd == 0.0:
+                continue
+            grad = d / nd
+        g = np.abs(grad @ P)
+        if g.sum() > 0.0:
+            score += g / g.sum()
+    return score if score.any() else None

@@ -57,10 +57,14 @@ def guard_row(rows: Rows, k: int) -> GuardRow:
 
 
 class Undecided(Exception):
-    def __init__(self, reason: str, enc: Enclosure | None = None) -> None:
+    def __init__(self, reason: str, enc: Enclosure | None = None,
+                 score: Array | None = None) -> None:
         super().__init__(reason)
         self.reason, self.enc = reason, enc
         self.ub: float | None = None
+        #: per box coordinate of the set's width: how much it moves the rows that were
+        #: not certified (:func:`.branch.straddle_score`); None: not known
+        self.score = score
 
 
 class Straddle(Undecided):
