@@ -152,13 +152,15 @@ def across(rows: Rows, k: int, side: int, x: Array, eps: float = 1e-4) -> Array:
 
 def straddle_score(ctx: Ctx, ph: Phase, tau: float, tau2: float, sp: Starts) -> Array | None:
     """Which box coordinate moves the rows ``ph``'s set straddles on the step
-    ``[tau, tau2]`` of elapsed time: per column of ``ctx.cols``, the share
-    ``|dg_k/du_i| / sum_i |dg_k/du_i|`` of each uncertain row ``k``'s spread over the
-    set (``g_k`` a line's offset or a circle's distance, linearised at the set's
-    centre; ``u`` the box offsets, through the branch's cuts ``sp``), summed over the
-    rows. Halving the box across the coordinate with the largest score separates the
-    starts on either side of a row; halving along a row leaves both halves straddling
-    it. None if no row is uncertain there or the set does not move it."""
+    ``[tau, tau2]`` of elapsed time: per column of ``ctx.cols``, ``|dg_k/du_i|`` (m)
+    summed over the uncertain rows ``k`` (``g_k`` a line's offset or a circle's
+    distance, linearised at the set's centre; ``u`` the box offsets, through the
+    branch's cuts ``sp``). Halving the box across the coordinate with the largest score
+    separates the starts on either side of a row; halving along a row leaves both
+    halves straddling it. None if no row is uncertain there, or if the rest of the
+    set's spread across the rows (the factors of earlier switches, the remainder, the
+    step's length) is larger than the largest score: halving the box then does not
+    narrow the straddle much, whichever coordinate it halves."""
     n = ctx.n_w
     if n == 0:
         return None
@@ -169,17 +171,17 @@ def straddle_score(ctx: Ctx, ph: Phase, tau: float, tau2: float, sp: Starts) -> 
     R = ctx.rows
     # d(position)/d(box offset u): the set's first n factors are w, u = u0 + M w
     P = cs.pos_g[0][:, :n] @ np.linalg.pinv(sp.M)
-    score = np.zeros(n)
+    rest_g = cs.pos_g[0][:, n:]
+    score, rest = np.zeros(n), 0.0
     for k in np.flatnonzero(S[0] == 0):
         if R.is_line[k]:
-            grad = R.n[k]
+            grad = R.n[k] / float(np.hypot(*R.n[k]))
         else:
             d = cs.pos_c[0] - R.c[k]
             nd = float(np.hypot(*d))
             if nd == 0.0:
                 continue
             grad = d / nd
-        g = np.abs(grad @ P)
-        if g.sum() > 0.0:
-            score += g / g.sum()
-    return score if score.any() else None
+        score += np.abs(grad @ P)
+        rest += float(np.abs(grad @ rest_g).sum() + cs.pos_err[0])
+    return score if score.any() and score.max() >= rest else None
