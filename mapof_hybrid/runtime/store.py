@@ -23,13 +23,15 @@ import json
 import os
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, Any, TypeVar
 
 import numpy as np
 
 from ..errors import MapofError
 
-__all__ = ["FORMAT_VERSION", "ResultStore", "study_fingerprint", "to_json_value"]
+__all__ = ["FORMAT_VERSION", "JsonlStore", "ResultStore", "study_fingerprint", "to_json_value"]
+
+_S = TypeVar("_S", bound="JsonlStore")
 
 #: Version of the line format, written in the header.
 FORMAT_VERSION = 1
@@ -89,7 +91,126 @@ def study_fingerprint(fn: Callable[..., Any], tasks: Sequence[dict[str, Any]]) -
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-class ResultStore:
+class JsonlStore:
+    """An append-only JSONL file: a header line, then ``{"key", "result"}`` lines; held
+    with an exclusive lock while open (use as a context manager).
+
+    The common part of :class:`ResultStore` (a study's fixed task list) and the region
+    map's store (``safety.region_store``: keys found as the map is refined). A subclass
+    names its header's tag (:attr:`TAG`) and what it holds (:attr:`WHAT`, for the
+    messages), and checks a header and each record against itself.
+    """
+
+    #: The header's first key (the file's kind).
+    TAG = "mapof_hybrid_jsonl"
+    #: What the file holds, for messages ("study", "region map").
+    WHAT = "store"
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self._fh: IO[bytes] | None = None
+
+    # ------------------------------------------------------------------ subclass hooks
+    def _header(self) -> dict[str, Any]:
+        raise NotImplementedError
+
+    def _check_header(self, head: dict[str, Any]) -> None:
+        """Raise :class:`MapofError` if ``head`` (a header of this kind) is not this file's."""
+        raise NotImplementedError
+
+    def _check_record(self, line_no: int, key: str, done: dict[str, Any]) -> None:
+        """Raise :class:`MapofError` if ``key`` may not be stored (``done``: so far)."""
+
+    # ------------------------------------------------------------------ reading
+    def _not_ours(self) -> MapofError:
+        return MapofError(f"{self.path} is not a mapof_hybrid {self.WHAT} file (its first "
+                          "line is not its header); choose another --out file")
+
+    def _parse(self, data: bytes) -> tuple[dict[str, Any], int]:
+        """Stored results and the byte length of the intact part of ``data``."""
+        end = data.rfind(b"\n") + 1  # a kill can only tear the last line
+        lines = data[:end].split(b"\n")[:-1]
+        if not lines:
+            return {}, 0
+        try:
+            head = json.loads(lines[0])
+        except ValueError:
+            head = None
+        if not isinstance(head, dict) or self.TAG not in head:
+            raise self._not_ours()
+        self._check_header(head)
+        done: dict[str, Any] = {}
+        for i, line in enumerate(lines[1:], start=2):
+            try:
+                rec = json.loads(line)
+                key, result = rec["key"], rec["result"]
+            except (ValueError, KeyError, TypeError):
+                raise MapofError(f"{self.path}, line {i}: not a result record "
+                                 f"({line[:60]!r}...); the file is damaged") from None
+            self._check_record(i, key, done)
+            done[key] = result
+        return done, end
+
+    def open(self) -> dict[str, Any]:
+        """Lock the file, drop a torn last line, return the results already stored.
+
+        Returns
+        -------
+        dict
+            key -> result for every record already in the file.
+
+        Raises
+        ------
+        MapofError
+            The file belongs to another study or map, is damaged, or another run holds it.
+        """
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        fh = open(self.path, "a+b")  # noqa: SIM115 - held open until close()
+        try:
+            lock_file(fh, self.path, self.WHAT)
+            fh.seek(0)
+            data = fh.read()
+            done, end = self._parse(data)
+            if end == 0 and data and not data.startswith(b'{"' + self.TAG.encode() + b'"'):
+                raise self._not_ours()
+            if end < len(data):  # torn last line of a killed run, or a torn header
+                fh.truncate(end)
+            if end == 0:
+                fh.truncate(0)
+                fh.write((_dumps(self._header()) + "\n").encode())
+                sync_file(fh)
+        except BaseException:
+            fh.close()
+            raise
+        self._fh = fh
+        return done
+
+    # ------------------------------------------------------------------ writing
+    def write(self, records: Sequence[tuple[str, Any]]) -> None:
+        """Append ``(key, result)`` records, one line each, then flush and fsync once."""
+        if self._fh is None:
+            raise MapofError(f"{type(self).__name__}.write before open()")
+        if not records:
+            return
+        text = "".join(_dumps({"key": k, "result": r}) + "\n" for k, r in records)
+        self._fh.seek(0, os.SEEK_END)
+        self._fh.write(text.encode())
+        sync_file(self._fh)
+
+    def close(self) -> None:
+        """Release the lock and close the file (idempotent)."""
+        if self._fh is not None:
+            self._fh.close()
+            self._fh = None
+
+    def __enter__(self: _S) -> _S:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class ResultStore(JsonlStore):
     """Append-only JSONL store of one study (see the module docstring for the format).
 
     Parameters
@@ -104,114 +225,36 @@ class ResultStore:
         Name of the task function, for the header and the error messages.
     """
 
+    TAG = "mapof_hybrid_study"
+    WHAT = "study"
+
     def __init__(self, path: str | Path, fingerprint: str, keys: Iterable[str],
                  fn: str = "?") -> None:
-        self.path = Path(path)
+        super().__init__(path)
         self.fingerprint = fingerprint
         self.keys = frozenset(keys)
         self.fn = fn
-        self._fh: IO[bytes] | None = None
 
-    # ------------------------------------------------------------------ reading
     def _header(self) -> dict[str, Any]:
-        return {"mapof_hybrid_study": FORMAT_VERSION, "fingerprint": self.fingerprint,
+        return {self.TAG: FORMAT_VERSION, "fingerprint": self.fingerprint,
                 "tasks": len(self.keys), "fn": self.fn}
 
-    def _parse(self, data: bytes) -> tuple[dict[str, Any], int]:
-        """Stored results and the byte length of the intact part of ``data``."""
-        end = data.rfind(b"\n") + 1  # a kill can only tear the last line
-        lines = data[:end].split(b"\n")[:-1]
-        if not lines:
-            return {}, 0
-        where = f"{self.path}"
-        try:
-            head = json.loads(lines[0])
-        except ValueError:
-            head = None
-        if not isinstance(head, dict) or "mapof_hybrid_study" not in head:
-            raise MapofError(f"{where} is not a mapof_hybrid study file (first line is not "
-                             "its header); choose another --out file")
+    def _check_header(self, head: dict[str, Any]) -> None:
         if head.get("fingerprint") != self.fingerprint:
             raise MapofError(
-                f"{where} holds the results of a different study (function "
+                f"{self.path} holds the results of a different study (function "
                 f"{head.get('fn')}, {head.get('tasks')} tasks, fingerprint "
                 f"{str(head.get('fingerprint'))[:12]}...) than this one ({self.fn}, "
                 f"{len(self.keys)} tasks, {self.fingerprint[:12]}...): other tasks or "
                 "parameters; use another --out file, or delete it to start over")
-        done: dict[str, Any] = {}
-        for i, line in enumerate(lines[1:], start=2):
-            try:
-                rec = json.loads(line)
-                key, result = rec["key"], rec["result"]
-            except (ValueError, KeyError, TypeError):
-                raise MapofError(f"{where}, line {i}: not a result record "
-                                 f"({line[:60]!r}...); the file is damaged") from None
-            if key not in self.keys:
-                raise MapofError(f"{where}, line {i}: key {key!r} is not a task of this study")
-            if key in done:
-                raise MapofError(f"{where}, line {i}: key {key!r} stored twice; the file was "
-                                 "written by two runs at once")
-            done[key] = result
-        return done, end
 
-    def open(self) -> dict[str, Any]:
-        """Lock the file, drop a torn last line, return the results already stored.
-
-        Returns
-        -------
-        dict
-            key -> result for every task already in the file.
-
-        Raises
-        ------
-        MapofError
-            The file belongs to another study, is damaged, or another run holds it.
-        """
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        fh = open(self.path, "a+b")  # noqa: SIM115 - held open until close()
-        try:
-            _lock(fh, self.path)
-            fh.seek(0)
-            data = fh.read()
-            done, end = self._parse(data)
-            if end == 0 and data and not data.startswith(b'{"mapof_hybrid_study"'):
-                raise MapofError(f"{self.path} exists and is not a mapof_hybrid study file; "
-                                 "choose another --out file")
-            if end < len(data):  # torn last line of a killed run, or a torn header
-                fh.truncate(end)
-            if end == 0:
-                fh.truncate(0)
-                fh.write((_dumps(self._header()) + "\n").encode())
-                _sync(fh)
-        except BaseException:
-            fh.close()
-            raise
-        self._fh = fh
-        return done
-
-    # ------------------------------------------------------------------ writing
-    def write(self, records: Sequence[tuple[str, Any]]) -> None:
-        """Append ``(key, result)`` records, one line each, then flush and fsync once."""
-        if self._fh is None:
-            raise MapofError("ResultStore.write before open()")
-        if not records:
-            return
-        text = "".join(_dumps({"key": k, "result": r}) + "\n" for k, r in records)
-        self._fh.seek(0, os.SEEK_END)
-        self._fh.write(text.encode())
-        _sync(self._fh)
-
-    def close(self) -> None:
-        """Release the lock and close the file (idempotent)."""
-        if self._fh is not None:
-            self._fh.close()
-            self._fh = None
-
-    def __enter__(self) -> ResultStore:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
+    def _check_record(self, line_no: int, key: str, done: dict[str, Any]) -> None:
+        if key not in self.keys:
+            raise MapofError(f"{self.path}, line {line_no}: key {key!r} is not a task of "
+                             "this study")
+        if key in done:
+            raise MapofError(f"{self.path}, line {line_no}: key {key!r} stored twice; the "
+                             "file was written by two runs at once")
 
 
 def sync_file(fh: IO[bytes]) -> None:
@@ -237,7 +280,3 @@ def lock_file(fh: IO[bytes], path: Path, what: str = "study") -> None:
     except OSError:
         raise MapofError(f"{path} is in use by another running {what}; wait for it or use "
                          "another --out file") from None
-
-
-_sync = sync_file
-_lock = lock_file

@@ -209,17 +209,6 @@ def certify_candidate(design: Design, sclass: ScenarioClass, *,
     return {"stability": stab, "safety": safety}
 
 
-def _takes(fn: Callable[..., Any], name: str) -> bool:
-    """Whether ``fn`` accepts the keyword ``name``."""
-    import inspect
-
-    try:
-        ps = inspect.signature(fn).parameters
-    except (TypeError, ValueError):
-        return False
-    return name in ps or any(p.kind is inspect.Parameter.VAR_KEYWORD for p in ps.values())
-
-
 def pareto_front(points: Sequence[tuple[float, float]]) -> list[int]:
     """Indices of the non-dominated points ``(time, clearance)``: no other point has
     time <= and clearance >= with one strict. Sorted by time."""
@@ -291,8 +280,10 @@ def design_search(
         Default :meth:`ScenarioClass.preset` ``("scenario2")``.
     budget : DesignBudget, optional
     certify_region : callable, ``"module:function"`` or None
-        The region certifier (signature of ``safety.region.certify_region``); None skips
-        the safety certificate (then the front is empty).
+        The region certifier (signature of ``safety.region.certify_region``, including
+        its ``executor`` keyword, which receives ``executor`` without ``out`` unless
+        ``region_options`` gives one); None skips the safety certificate (then the
+        front is empty).
     region_options : mapping, optional
         Extra keyword arguments of ``certify_region`` (``max_boxes``, ``method``, ...).
     candidates : sequence of Design, optional
@@ -324,8 +315,10 @@ def design_search(
     ex = dict(executor or {})
     out_path = ex.pop("out", None)
     region_options = dict(region_options or {})
-    if cert_fn is not None and "executor" not in region_options and _takes(cert_fn, "executor"):
-        region_options["executor"] = dict(ex)  # the region's boxes on the same workers
+    if cert_fn is not None and "executor" not in region_options:
+        # the region's boxes on the same workers (a certifier takes ``executor``, as
+        # ``safety.region.certify_region`` does)
+        region_options["executor"] = dict(ex)
 
     def screen(designs: list[Design], stage: str) -> list[dict[str, Any]]:
         tasks = [{"key": d.key, "design": d.as_dict(), "scenario_class": sclass.as_dict(),

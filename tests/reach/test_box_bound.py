@@ -81,29 +81,6 @@ def test_random_scenario2_boxes_are_sound(rules):
     assert decided >= 2  # the method decides boxes, not only refuses
 
 
-def _seq(sc, x, y, rules):
-    tr = simulate(sc.with_start((x, y)), *P, rules=rules)
-    return tuple((int(e.to_mode), int(e.obstacle)) for e in tr.events)
-
-
-def _fork_y(sc, x, ys, rules):
-    """A y on the line of starts at rest at ``x`` where the switching sequence changes.
-
-    The first change on the grid ``ys``, bisected to 1e-9 m: the start box around it
-    straddles a fork (a glancing entry, a wedge line at an expiry, ...).
-    """
-    seqs = [_seq(sc, x, y, rules) for y in ys]
-    i = next(i for i in range(len(ys) - 1) if seqs[i] != seqs[i + 1])
-    a, b, sa = ys[i], ys[i + 1], seqs[i]
-    while b - a > 1e-9:
-        m = 0.5 * (a + b)
-        if _seq(sc, x, m, rules) == sa:
-            a = m
-        else:
-            b = m
-    return 0.5 * (a + b)
-
-
 @pytest.mark.parametrize("sc, rules, ys", [
     (paper.SCENARIO_1, "corollary", np.arange(2.0, 12.0, 0.25)),
     (paper.SCENARIO_1, "prompt", np.arange(2.0, 12.0, 0.25)),
@@ -111,8 +88,8 @@ def _fork_y(sc, x, ys, rules):
     (paper.SCENARIO_2, "corollary", np.arange(2.0, 9.0, 0.25)),
 ], ids=["s1-corollary", "s1-prompt", "s1-theorem", "s2-corollary"])
 @pytest.mark.parametrize("w", [1e-6, 1e-3, 0.05])
-def test_fork_boxes_are_never_proved_wrongly(sc, rules, ys, w):
-    y = _fork_y(sc, -5.0, ys, rules)
+def test_fork_boxes_are_never_proved_wrongly(sc, rules, ys, w, fork_y):
+    y = fork_y(sc, -5.0, ys, rules)
     lo, hi = (-5.0, y - w / 2, 0, 0), (-5.0, y + w / 2, 0, 0)
     b = box_bound(sc, *P, lo, hi, rules=rules)
     s = _sample(sc, lo, hi, rules, 12, np.random.default_rng(11))
@@ -178,13 +155,13 @@ def test_centimetre_boxes_are_decided_and_sound():
 
 
 @pytest.mark.parametrize("rules", ["corollary", "prompt"])
-def test_a_fork_at_a_wedge_line_is_followed_both_ways(rules):
+def test_a_fork_at_a_wedge_line_is_followed_both_ways(rules, fork_y):
     """Scenario 2, starts at rest at x = -5 around the y where the first avoidance mode
     flips (2 4 2 1 4 3 1 on one side, 3 4 3 1 on the other: the wedge line of obstacle 0
     at the r_d entry): a box across it is decided by following both sequences (each on
     the whole enclosure), and its bounds bracket every sampled start of both."""
     ys = np.arange(5.0, 5.3, 0.01)
-    y = _fork_y(paper.SCENARIO_2, -5.0, ys, rules)
+    y = fork_y(paper.SCENARIO_2, -5.0, ys, rules)
     for w in (1e-3, 1e-2):
         lo, hi = (-5.0, y - w / 2, 0, 0), (-5.0, y + w / 2, 0, 0)
         b = box_bound(paper.SCENARIO_2, *P, lo, hi, rules=rules)

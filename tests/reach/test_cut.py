@@ -146,21 +146,16 @@ def test_cut_branches_bound_a_fork_tighter_and_soundly(rules, monkeypatch):
 
 
 @pytest.mark.parametrize("rules", ["corollary", "prompt", "theorem"])
-def test_starts_on_the_fork_line_keep_the_cut_bound(rules):
+def test_starts_on_the_fork_line_keep_the_cut_bound(rules, fork_y):
     """The attack where the cuts are weakest: starts within 1e-7 m of the fork line (found
     by bisection at five x across the box, both sides), where the two sequences meet and
     each branch's cut leaves only its remainder. None may pass closer than the bound."""
-    import sys
-
-    sys.path.insert(0, str(__import__("pathlib").Path(__file__).parent))
-    from test_box_bound import _fork_y
-
     lo, hi = (-5.05, 5.09, 0, 0), (-4.95, 5.19, 0, 0)
     b = box_bound(paper.SCENARIO_2, *P, lo, hi, rules=rules)
     assert b.clearance_lower_bound is not None and b.branches == 2
     starts = []
     for x in np.linspace(lo[0], hi[0], 5):
-        y = _fork_y(paper.SCENARIO_2, x, np.arange(5.09, 5.2, 0.01), rules)
+        y = fork_y(paper.SCENARIO_2, x, np.arange(5.09, 5.2, 0.01), rules)
         starts += [(x, y - 1e-7), (x, y + 1e-7)]
     rs = simulate_batch([paper.SCENARIO_2.with_start(s) for s in starts], *P, rules=rules)
     assert len({tuple(int(e.to_mode) for e in r.events) for r in rs}) == 2

@@ -173,6 +173,40 @@ def test_store_of_another_problem_is_refused(tmp_path):
         _fake(stripes, store=store, radius=0.1)
 
 
+def test_region_store_refuses_foreign_and_damaged_files_and_drops_a_torn_line(tmp_path):
+    from mapof_hybrid.runtime.store import ResultStore
+    from mapof_hybrid.safety.region_store import RegionStore
+
+    # a study's file is not a region map's, and the other way round
+    study = tmp_path / "study.jsonl"
+    with ResultStore(study, "fp", ["a"], fn="f") as st:
+        st.open()
+    foreign = "not a mapof_hybrid region map"
+    with RegionStore(study, "fp", "set") as rs, pytest.raises(MapofError, match=foreign):
+        rs.open()
+    path = tmp_path / "map.jsonl"
+    with RegionStore(path, "fp", "set") as rs:
+        assert rs.open() == {}
+        rs.write([("bound a", {"x": 1.0}), ("bound b", {"x": float("inf")})])
+    with ResultStore(path, "fp", ["bound a"]) as st, pytest.raises(
+            MapofError, match="not a mapof_hybrid study"):
+        st.open()
+    # a kill tears at most the last line: it is dropped, the rest is kept
+    with open(path, "ab") as fh:
+        fh.write(b'{"key": "bound c", "resu')
+    with RegionStore(path, "fp", "set") as rs:
+        assert rs.open() == {"bound a": {"x": 1.0}, "bound b": {"x": float("inf")}}
+    assert path.read_bytes().endswith(b"}\n")
+    # a damaged line inside the file is an error that names it
+    lines = path.read_text().splitlines()
+    path.write_text("\n".join([lines[0], "not json", lines[1]]) + "\n")
+    with RegionStore(path, "fp", "set") as rs, pytest.raises(MapofError, match="line 2"):
+        rs.open()
+    with RegionStore(tmp_path / "x.jsonl", "fp", "set") as rs, pytest.raises(
+            MapofError, match="before open"):
+        rs.write([("k", 1)])
+
+
 def test_pool_and_in_process_give_the_same_map():
     a = _fake(stripes).as_dict()
     b = _fake(stripes, executor={"workers": 2}).as_dict()
