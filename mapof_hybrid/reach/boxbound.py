@@ -37,8 +37,10 @@ inside the box but each possibility is a switch allowed at once (a wedge line at
 ``r_d`` entry), every possibility is followed on the whole enclosure, its sequence
 proposed by a start of the box that takes it (``BoxBound.branches``, at most
 :data:`MAX_BRANCHES`). What is still not the same for the whole box (a straddle over two
-rows at once, a zone ambiguous where it matters) leaves the result undecided, with the
-start coordinate that contributes most to the enclosure as ``split_hint``.
+rows at once, a zone ambiguous where it matters) leaves the result undecided, with a
+``split_hint``: where the set straddles rows, the start coordinate that moves them most
+(:func:`mapof_hybrid.reach.branch.straddle_score`, when the box's own spread across them
+dominates), else the one that contributes most to the enclosure.
 
 Units: m, s.
 
