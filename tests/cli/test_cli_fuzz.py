@@ -16,6 +16,7 @@ import _thread
 import argparse
 import importlib
 import pkgutil
+import signal
 import subprocess
 import sys
 import threading
@@ -28,6 +29,7 @@ import pytest
 from mapof_hybrid.cli import _common, build_parser, commands, main
 
 BUDGET = 0.4  # s of computation after which a case counts as accepted input
+RETRY = 1.0  # s between further interrupts of a case still computing (_Timer)
 BAD_NUMBERS = ["nan", "inf", "-1", "0", "1e308", "5e-324", "abc"]
 PATH_NAMES = {"json", "plot", "out", "scenario", "save", "space", "out_dir", "load",
               "input", "output", "report", "figure"}
@@ -40,28 +42,40 @@ CHEAP_FLAGS = ("--quick", "--no-certificates", "--quiet")
 
 class _Timer:
     """Interrupt the main thread after ``BUDGET`` s (KeyboardInterrupt, which no
-    ``except Exception`` eats; a thread, not SIGALRM, which the commands use themselves)."""
+    ``except Exception`` eats; a thread, not SIGALRM, which the commands use themselves),
+    and again every ``RETRY`` s until the command ends: an interrupt that the main thread
+    takes inside a finalizer (``__del__``, a weakref callback, run by the garbage
+    collector at any bytecode) is printed and ignored by Python, and once in a full test
+    run that left a command computing for good."""
 
     def __init__(self) -> None:
         self.fired = False
-        self.timer = threading.Timer(BUDGET, self._fire)
+        self._stop = threading.Event()
+        self.thread = threading.Thread(target=self._loop, daemon=True)
 
-    def _fire(self) -> None:
-        self.fired = True
-        _thread.interrupt_main()
+    def _loop(self) -> None:
+        wait = BUDGET
+        while not self._stop.wait(wait):
+            self.fired = True
+            _thread.interrupt_main()
+            wait = RETRY
 
     def __enter__(self) -> _Timer:
-        self.timer.start()
+        # ``interrupt_main`` calls the SIGINT handler: make it the one that raises
+        self._old = signal.signal(signal.SIGINT, signal.default_int_handler)
+        self.thread.start()
         return self
 
     def __exit__(self, *exc: object) -> None:
-        self.timer.cancel()
-        self.timer.join()
+        self._stop.set()
+        self.thread.join()
         if self.fired:  # absorb an interrupt that arrives after the command returned
             try:
                 time.sleep(0.05)
             except KeyboardInterrupt:
                 pass
+        if self._old is not None:  # None: a handler not installed from Python
+            signal.signal(signal.SIGINT, self._old)
 
 
 def _subparsers(

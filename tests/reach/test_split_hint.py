@@ -80,9 +80,22 @@ def test_no_row_straddled_gives_no_score():
     assert straddle_score(ctx, ph, 0.0, 1e-3, Starts(np.zeros(2), np.eye(2))) is None
 
 
-def test_undecided_box_hints_an_axis_of_the_box():
-    # a box left undecided at a window still reports a split axis among its wide ones
+def test_hint_prefers_the_straddle_score_then_the_enclosure():
+    from mapof_hybrid.reach.boxbound import _hint
+
+    X = np.zeros((4, 2))
+    X[0, 0], X[1, 1] = 0.5, 0.1  # the enclosure is widest in the first column
+    enc = Enclosure(np.zeros(4), X, np.zeros(4), 0.0, np.zeros(2), 0.0)
+    cols = [0, 1]
+    assert _hint(enc, cols) == 0
+    assert _hint(enc, cols, np.array([0.01, 0.2])) == 1  # across the straddled row
+    assert _hint(enc, cols, np.array([0.2])) == 0  # a score of the wrong length is not used
+    assert _hint(None, [1]) == 1 and _hint(None, []) is None
+
+
+def test_undecided_box_at_a_window_hints_an_axis_of_the_box():
+    # a box left undecided at a window (a short visit's exit with a wedge line across)
     b = box_bound(SC, paper.GAINS, GEO, paper.DWELL, [-5.8, -4.0, 0, 0], [-5.6, -3.8, 0, 0],
                   rules="corollary")
-    if b.clearance_lower_bound is None:
-        assert b.split_hint in (0, 1)
+    assert b.clearance_lower_bound is None and "window" in b.reason
+    assert b.split_hint in (0, 1)
