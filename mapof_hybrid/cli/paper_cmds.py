@@ -10,6 +10,7 @@ from ._common import (
     input_file,
     output_dir,
     output_file,
+    positive_int,
     read_scenario,
     write_json,
     write_report,
@@ -64,6 +65,9 @@ def _add_reproduce(sub: Any) -> None:
                    "its parent must exist)")
     p.add_argument("--quick", action="store_true",
                    help="coarser LMI certificates (4 segments) for CI; same sections")
+    p.add_argument("--workers", type=positive_int, default=1, metavar="N",
+                   help="worker processes of the two region maps of the safety section "
+                   "(default 1: in this process; the maps are the same for any N)")
     add_quiet_argument(p)
 
 
@@ -74,7 +78,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
     t0 = time.perf_counter()
     with section_progress(args, _SECTIONS, "reproduce") as say:
-        report = build_report(quick=args.quick, progress=say)
+        report = build_report(quick=args.quick, progress=say, workers=args.workers)
     out = Path(args.out)
     step_printer(args)(f"writing {out}/report.md, report.json and {len(report.figures)} figures")
     write_report(report, out)

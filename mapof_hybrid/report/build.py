@@ -176,6 +176,7 @@ def build_report(
     progress: Progress | None = None,
     sections: Sequence[str] = ("claims", "bounds", "certificates", "scenarios", "safety",
                                "figures"),
+    workers: int = 1,
 ) -> Report:
     """Run every analysis and assemble the report.
 
@@ -201,6 +202,9 @@ def build_report(
         Called with one line per step (the CLI prints it on stderr).
     sections : sequence of str
         Subset of sections to build.
+    workers : int, default 1
+        Worker processes of the safety section's region maps (1: in this process; the
+        maps do not depend on it).
 
     Returns
     -------
@@ -267,7 +271,7 @@ def build_report(
         from .safety import safety_section
 
         text, d = safety_section(gains, geometry, dwell, scenario=scenario, quick=quick,
-                                 progress=say,
+                                 progress=say, workers=workers,
                                  figures=figs if figures and "figures" in sections else None)
         parts.append(text)
         data["safety"] = d

@@ -43,10 +43,11 @@ def safety_section(
     quick: bool = False,
     progress: Callable[[str], None] | None = None,
     figures: dict[str, Any] | None = None,
+    workers: int = 1,
 ) -> tuple[str, dict[str, Any]]:
     """Markdown and data of the safety section: limits, a start-box certificate, and the
-    region maps of Scenario 2 (:func:`mapof_hybrid.report.safety_region.region_maps`;
-    their figures are added to ``figures`` when it is given)."""
+    region maps of Scenario 2 (:func:`mapof_hybrid.report.safety_region.region_maps`, on
+    ``workers`` processes; their figures are added to ``figures`` when it is given)."""
     from ..safety.certify import certify_start_set
     from ..safety.limits import safety_limits
 
@@ -87,7 +88,8 @@ def safety_section(
     from .safety_region import region_maps
 
     rtext, rdata, rfigs = region_maps(gains, geometry, dwell, quick=quick,
-                                      figures=figures is not None, progress=say)
+                                      figures=figures is not None, progress=say,
+                                      workers=workers)
     text += ["", rtext]
     data["region_maps"] = rdata
     if figures is not None:

@@ -38,9 +38,11 @@ RULES = ("corollary", "prompt")
 
 def region_maps(
     gains: Gains, geometry: Geometry, dwell: DwellTimes, *, quick: bool = False,
-    figures: bool = False, progress: Callable[[str], None] | None = None,
+    figures: bool = False, progress: Callable[[str], None] | None = None, workers: int = 1,
 ) -> tuple[str, dict[str, Any], dict[str, Any]]:
-    """Markdown, data and (with ``figures``) figures ``region_map_<rules>`` of the maps."""
+    """Markdown, data and (with ``figures``) figures ``region_map_<rules>`` of the maps,
+    their boxes on ``workers`` processes (the maps do not depend on it: the driver's
+    order is a function of the boxes' results alone)."""
     from ..safety.region import certify_region
     from ..safety.space import preset_space
 
@@ -63,7 +65,7 @@ def region_maps(
         say(f"safety: region map under {rules} ({method} method, at most {budget} boxes)")
         m = certify_region(sc, gains, geometry, dwell, lo, hi, rules=rules,
                            radius=paper.MU_MIN, method=method, max_boxes=budget,
-                           samples=_samples(rules, quick))
+                           samples=_samples(rules, quick), executor={"workers": workers})
         fr = m.area_fractions
         ce = m.counterexample
         rows.append((rules, m.verdict, m.boxes, f"{fr['safe']:.1%}", f"{fr['unsafe']:.1%}",

@@ -41,6 +41,13 @@ def test_quick_region_maps_name_their_method_and_replay():
         plt.close(f)
 
 
+def test_quick_region_maps_are_the_same_on_two_workers():
+    # reproduce --workers 2: the boxes on a pool, the maps those of one process
+    one = region_maps(paper.GAINS, paper.GEOMETRY, paper.DWELL, quick=True)[1]
+    two = region_maps(paper.GAINS, paper.GEOMETRY, paper.DWELL, quick=True, workers=2)[1]
+    assert two == one
+
+
 def _leaf(lo, hi, label, lb=None, wu=None):
     from mapof_hybrid.safety.region import Leaf
     return Leaf(lo, hi, label, lb, None, float("inf"), wu, None)
