@@ -91,7 +91,7 @@ def window(ph: Phase, tau_f: float) -> Window | str:
     """The window switch of ``ph`` around its first uncertain step at ``tau_f``, or why
     the straddle is not one (module docstring)."""
     t0 = max(0.0, tau_f - 0.05)
-    why = ""
+    why = ""  # the first refusal of the last grid tried
     for span in (FIRST, SPAN):  # most windows close within the first grid
         n = int(np.ceil(span / STEP))
         tau = t0 + STEP * np.arange(n + 1, dtype=float)

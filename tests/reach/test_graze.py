@@ -203,3 +203,25 @@ def test_a_box_straddling_a_shallow_visit_to_r_m_is_split_at_its_window(rules):
         assert any(int(e.to_mode) == 4 and e.t < 1.5 for e in ref.events)
         d = trajectory_clearance(ref).distance
         assert b.clearance_lower_bound <= d <= b.clearance_upper_bound
+
+
+def test_centre_root_finds_the_crossing_and_refuses_a_line_never_reached():
+    import warnings
+
+    from mapof_hybrid.reach.events import centre_root, root_near
+
+    flow = ModeFlow(s=3.77, k_d=K_D, q=np.array([0.0, 0.0]))
+    c = np.array([5.0, 1.0, 0.0, 0.0])  # at rest, pulled towards the origin
+    at = _expm_flow(flow)
+    # the line x = 2 is crossed once: brentq on the expm flow gives the time
+    line = GuardRow(False, np.array([1.0, 0.0]), 2.0, np.zeros(2), 0.0)
+    t_ref = brentq(lambda t: at(t, c)[0] - 2.0, 0.0, 5.0, xtol=1e-14)
+    assert centre_root(flow, c, line, t_ref + 0.05) == pytest.approx(t_ref, abs=1e-10)
+    # x = 10 is never reached (the flow moves away from it for ever): Newton runs off
+    # towards infinity; it must stop and be refused, with no overflow on the way
+    far = GuardRow(False, np.array([1.0, 0.0]), 10.0, np.zeros(2), 0.0)
+    enc = Enclosure(c, np.zeros((4, 1)), np.zeros(4), 0.0, np.zeros(1), 0.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert centre_root(flow, c, far, 1.0) == -1.0
+        assert isinstance(root_near(flow, enc, far, 1.0, None), str)

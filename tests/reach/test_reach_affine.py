@@ -84,3 +84,34 @@ def test_distance_bounds_bracket_sampled_distances():
         ub = dist_upper(z, cen, gen, np.zeros(1))[0]
         assert np.all(lb <= d.min(0) + 1e-12)
         assert np.all(ub >= d.max(0) - 1e-12)
+
+
+def _qp_distance(z, cen, gen, err):
+    """Exact distance from ``z`` to the zonotope ``cen + gen u`` (|u| <= 1) inflated by
+    ``err``: a second-order cone programme (cvxpy with Clarabel), not the fan of
+    separating directions ``dist_lower`` uses."""
+    import cvxpy as cp
+
+    u = cp.Variable(gen.shape[1])
+    prob = cp.Problem(cp.Minimize(cp.norm(cen + gen @ u - z)), [cp.abs(u) <= 1])
+    prob.solve(solver=cp.CLARABEL)
+    return max(float(prob.value) - err, 0.0)
+
+
+def test_min_only_distance_bound_is_sound_and_keeps_the_smallest():
+    # many sets, some far from every point: min_only keeps the triangle bound there
+    rng = np.random.default_rng(3)
+    for _ in range(6):
+        N, J = 12, 3
+        cen = rng.uniform(-20, 20, (N, 2))
+        gen = rng.normal(size=(N, 2, 4)) * rng.uniform(0.05, 1.5, (N, 1, 1))
+        err = rng.uniform(0.0, 0.05, N)
+        z = rng.uniform(-10, 10, (J, 2))
+        full = dist_lower(z, cen, gen, err)
+        fast = dist_lower(z, cen, gen, err, min_only=True)
+        exact = np.array([[_qp_distance(z[j], cen[i], gen[i], err[i]) for j in range(J)]
+                          for i in range(N)])
+        assert np.all(fast <= exact + 1e-7) and np.all(full <= exact + 1e-7)
+        assert np.all(fast <= full + 1e-12)  # the triangle bound is never the tighter
+        assert fast.min() == full.min()  # the smallest entry is computed in full
+        assert fast.min() >= exact.min() - 0.05 * (1.0 + exact.min())  # and stays close
