@@ -98,7 +98,8 @@ class JsonlStore:
     The common part of :class:`ResultStore` (a study's fixed task list) and the region
     map's store (``safety.region_store``: keys found as the map is refined). A subclass
     names its header's tag (:attr:`TAG`) and what it holds (:attr:`WHAT`, for the
-    messages), and checks a header and each record against itself.
+    messages), writes its header, describes a header of another problem (the fingerprint
+    in the header, :attr:`fingerprint`, is compared here) and checks each record.
     """
 
     #: The header's first key (the file's kind).
@@ -106,16 +107,18 @@ class JsonlStore:
     #: What the file holds, for messages ("study", "region map").
     WHAT = "store"
 
-    def __init__(self, path: str | Path) -> None:
+    def __init__(self, path: str | Path, fingerprint: str) -> None:
         self.path = Path(path)
+        self.fingerprint = fingerprint
         self._fh: IO[bytes] | None = None
 
     # ------------------------------------------------------------------ subclass hooks
     def _header(self) -> dict[str, Any]:
+        """The header line (``TAG`` first, with ``"fingerprint"``)."""
         raise NotImplementedError
 
-    def _check_header(self, head: dict[str, Any]) -> None:
-        """Raise :class:`MapofError` if ``head`` (a header of this kind) is not this file's."""
+    def _other(self, head: dict[str, Any]) -> str:
+        """What ``head``'s file holds and how it differs from this one, for the message."""
         raise NotImplementedError
 
     def _check_record(self, line_no: int, key: str, done: dict[str, Any]) -> None:
@@ -138,7 +141,9 @@ class JsonlStore:
             head = None
         if not isinstance(head, dict) or self.TAG not in head:
             raise self._not_ours()
-        self._check_header(head)
+        if head.get("fingerprint") != self.fingerprint:
+            raise MapofError(f"{self.path} holds {self._other(head)}; use another --out file, "
+                             "or delete it to start over")
         done: dict[str, Any] = {}
         for i, line in enumerate(lines[1:], start=2):
             try:
@@ -230,8 +235,7 @@ class ResultStore(JsonlStore):
 
     def __init__(self, path: str | Path, fingerprint: str, keys: Iterable[str],
                  fn: str = "?") -> None:
-        super().__init__(path)
-        self.fingerprint = fingerprint
+        super().__init__(path, fingerprint)
         self.keys = frozenset(keys)
         self.fn = fn
 
@@ -239,14 +243,12 @@ class ResultStore(JsonlStore):
         return {self.TAG: FORMAT_VERSION, "fingerprint": self.fingerprint,
                 "tasks": len(self.keys), "fn": self.fn}
 
-    def _check_header(self, head: dict[str, Any]) -> None:
-        if head.get("fingerprint") != self.fingerprint:
-            raise MapofError(
-                f"{self.path} holds the results of a different study (function "
-                f"{head.get('fn')}, {head.get('tasks')} tasks, fingerprint "
+    def _other(self, head: dict[str, Any]) -> str:
+        return (f"the results of a different study (function {head.get('fn')}, "
+                f"{head.get('tasks')} tasks, fingerprint "
                 f"{str(head.get('fingerprint'))[:12]}...) than this one ({self.fn}, "
                 f"{len(self.keys)} tasks, {self.fingerprint[:12]}...): other tasks or "
-                "parameters; use another --out file, or delete it to start over")
+                "parameters")
 
     def _check_record(self, line_no: int, key: str, done: dict[str, Any]) -> None:
         if key not in self.keys:

@@ -24,7 +24,6 @@ import json
 from pathlib import Path
 from typing import Any
 
-from ..errors import MapofError
 from ..runtime.store import JsonlStore
 
 __all__ = ["RegionStore", "fingerprint"]
@@ -54,17 +53,14 @@ class RegionStore(JsonlStore):
     WHAT = "region map"
 
     def __init__(self, path: str | Path, fp: str, method: str) -> None:
-        super().__init__(path)
-        self.fp = fp
+        super().__init__(path, fp)
         self.method = method
 
     def _header(self) -> dict[str, Any]:
-        return {self.TAG: FORMAT_VERSION, "fingerprint": self.fp, "method": self.method}
+        return {self.TAG: FORMAT_VERSION, "fingerprint": self.fingerprint,
+                "method": self.method}
 
-    def _check_header(self, head: dict[str, Any]) -> None:
-        if head.get("fingerprint") != self.fp:
-            raise MapofError(
-                f"{self.path} holds another region map (method {head.get('method')}, "
-                f"fingerprint {str(head.get('fingerprint'))[:12]}...) than this one "
-                f"({self.method}, {self.fp[:12]}...): other region, scenario, gains, "
-                "rules or method; use another --out file, or delete it to start over")
+    def _other(self, head: dict[str, Any]) -> str:
+        return (f"another region map (method {head.get('method')}, fingerprint "
+                f"{str(head.get('fingerprint'))[:12]}...) than this one ({self.method}, "
+                f"{self.fingerprint[:12]}...): other region, scenario, gains, rules or method")
