@@ -65,7 +65,8 @@ def region_maps(
         say(f"safety: region map under {rules} ({method} method, at most {budget} boxes)")
         m = certify_region(sc, gains, geometry, dwell, lo, hi, rules=rules,
                            radius=paper.MU_MIN, method=method, max_boxes=budget,
-                           samples=_samples(rules, quick), executor={"workers": workers})
+                           samples=_samples(rules, quick), executor={"workers": workers},
+                           progress=_box_counter(say, rules) if progress else None)
         fr = m.area_fractions
         ce = m.counterexample
         rows.append((rules, m.verdict, m.boxes, f"{fr['safe']:.1%}", f"{fr['unsafe']:.1%}",
@@ -90,6 +91,22 @@ def region_maps(
                   "worst violating start: clearance"], rows),
     ])
     return text, data, figs
+
+
+def _box_counter(say: Callable[[str], None], rules: str,
+                 every: int = 256) -> Callable[[int], None]:
+    """A ``certify_region`` progress callback that says a line every ``every`` boxes
+    (the full maps take minutes each)."""
+    done = [0, every]
+
+    def advance(n: int) -> None:
+        done[0] += n
+        if done[0] >= done[1]:
+            say(f"safety: region map under {rules}: {done[0]} tasks done (boxes, then "
+                "the samples of the leaves not proved safe)")
+            done[1] = (done[0] // every + 1) * every
+
+    return advance
 
 
 def _samples(rules: str, quick: bool) -> int:

@@ -71,3 +71,14 @@ def test_map_figure_colours_and_legend():
     assert texts == ["safe 50.0%", "unsafe 25.0%", "mixed 25.0%", "unknown 0.0%"]
     assert len(fig.axes) == 2  # the clearance colour bar
     plt.close(fig)
+
+
+def test_long_region_maps_say_how_far_they_are():
+    from mapof_hybrid.report.safety_region import _box_counter
+
+    lines: list[str] = []
+    adv = _box_counter(lines.append, "prompt", every=10)
+    for n in (3, 4, 2, 1, 25, 1):  # 3, 7, 9, 10, 35, 36 tasks done
+        adv(n)
+    assert [ln.split(": ")[2].split()[0] for ln in lines] == ["10", "35"]
+    assert all("region map under prompt" in ln for ln in lines)
