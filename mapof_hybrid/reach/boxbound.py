@@ -70,6 +70,7 @@ from .affine import REL, cell_sets, dist_lower, point_sets
 from .band import cross_band
 from .branch import Ctx, Outcome, Starts, across, cut_by, straddle_score, witness
 from .events import Enclosure, cross, cross_return, expire, window_state
+from .frozen import frozen_lines
 from .graze import window
 from .phase import DT, ON_ROW, Acc, Known, Phase, Straddle, Undecided, guard_row
 from .proposal import Run, Sim, continued
@@ -406,6 +407,10 @@ def _graze(ctx: Ctx, tr: Run, i: int, ph: Phase, st: Straddle, obs: int, from_re
     :func:`~.events.window_state`) and those that keep the mode (the row known on its
     side for them up to the window's end). ``i``: index of the run's next switch,
     ``prev``: the run's time of the phase start."""
+    if i == 0:  # no switch yet: every start is on its first mode's run from t = 0
+        split = _split_frozen(ctx, tr, ph, st, obs, from_rep, first, acc, sp, loose, t_prev)
+        if split is not None:
+            return split
     w = window(ph, st.tau)
     if isinstance(w, str):
         raise Undecided(f"{st.reason}; {w}", ph.enc,
@@ -460,6 +465,77 @@ def _graze(ctx: Ctx, tr: Run, i: int, ph: Phase, st: Straddle, obs: int, from_re
     return Outcome(lb, min(acc.ub, max(o.ub for o in outs)), all(o.reaches for o in outs),
                    min(o.t_claim for o in outs), sum(o.branches for o in outs),
                    next((o.reason for o in outs if o.reason), ""))
+
+
+def _split_frozen(ctx: Ctx, tr: Run, ph: Phase, st: Straddle, obs: int, from_rep: bool,
+                  first: bool, acc: Acc, sp: Starts, loose: bool,
+                  t_prev: float | None) -> Outcome | None:
+    """Split a phase before the run's first switch whose set straddles a line no start
+    crosses (:mod:`.frozen`) by that line's sign: each branch is cut to its side and knows
+    its sign for the span; None if no uncertain row at the straddle is such a line.
+
+    Before the first switch every start is on its first mode's run from t = 0 (a fork
+    that kept the mode re-follows index 0 from a later enclosure), so the lines are
+    those of the box's own start velocities, and a start's sign is the same at every
+    time of the span: the phase may start at a fork. A side a fork already gave the
+    branch (its cut) is the only one followed."""
+    fz = frozen_lines(ctx.rows, ph.flow, ctx.lo[2:], ctx.hi[2:])
+    if not fz:
+        return None
+    cs = cell_sets(ph.flow, point_sets(ph.flow, np.array([st.tau, st.tau2]), ph.enc.c, ph.G))
+    S = ph.signs(cs.pos_c, cs.pos_g, cs.pos_err)
+    ph.apply_known(S, cs.b)
+    cand = [int(r) for r in np.flatnonzero(S[0] == 0) if int(r) in fz]
+    if not cand:
+        return None
+    row = cand[0]
+    given = [int(e[1]) for e in ph.given if e[0] == row]
+    branches = []
+    for sgn in (given[0],) if given else (1, -1):
+        got = cut_by(ctx, ph.enc, sp, [row], [sgn], 0.0)
+        if got is not None:
+            branches.append((sgn, *got))
+    if ctx.budget[0] < len(branches) - 1:
+        raise Undecided(f"{st.reason}; more branches than allowed", ph.enc)
+    ctx.budget[0] -= len(branches) - 1
+    outs = []
+    g_c = float(ctx.rows.n[row] @ ph.enc.c[:2] - ctx.rows.k[row])
+    for sgn, sub, sp_b in branches:
+        run = tr if g_c * sgn > 0 else _own_run(ctx, sp_b, row, sgn)
+        if run is None:
+            raise Undecided(f"{st.reason}; no start found on side {sgn:+d} of "
+                            f"{ctx.rows.labels[row]} (followed by the mode)", ph.enc,
+                            straddle_score(ctx, ph, st.tau, st.tau2, sp))
+        a_b = Acc(acc.lb, math.inf, acc.alive)
+        known = (*ph.given, (row, sgn, fz[row]))
+        outs.append(_follow(ctx, run, 0, sub, ph.mode, obs, from_rep, first, known, a_b,
+                            loose or run is not tr, sp_b, t_prev=t_prev, dz0=ph.dz))
+    return Outcome(min([acc.lb, *(o.lb for o in outs)]),
+                   min(acc.ub, max(o.ub for o in outs)), all(o.reaches for o in outs),
+                   min(o.t_claim for o in outs), sum(o.branches for o in outs),
+                   next((o.reason for o in outs if o.reason), ""))
+
+
+def _own_run(ctx: Ctx, sp: Starts, row: int, sgn: int) -> Run | None:
+    """The full run of a start of the branch ``sp`` strictly on the side ``sgn`` of line
+    ``row`` (centre, corners, seeded random starts of its parameter set)."""
+    from itertools import product
+
+    mid, half = 0.5 * (ctx.lo + ctx.hi), 0.5 * (ctx.hi - ctx.lo)
+    n = ctx.n_w
+    rng = np.random.default_rng([row, sgn + 1])
+    W = np.vstack([np.zeros(n), 0.9 * np.array(list(product((-1.0, 1.0), repeat=n))),
+                   rng.uniform(-1.0, 1.0, (24, n))])
+    for w in W:
+        p = mid.copy()
+        p[ctx.cols] += half[ctx.cols] * (sp.u0 + sp.M @ w)
+        if sgn * float(ctx.rows.n[row] @ p[:2] - ctx.rows.k[row]) <= 0.0:
+            continue
+        for sc in ctx.sim.scenarios([p]):
+            r = ctx.sim.run(sc)
+            if r.termination in (Termination.TARGET_REACHED, Termination.HORIZON):
+                return r
+    return None
 
 
 def _follow(ctx: Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
@@ -584,7 +660,10 @@ def _follow(ctx: Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
                     m_post += 1e-3 * float(np.hypot(*e1.c[2:]) + np.hypot(*e1.X[2:]).sum()
                                            + np.hypot(*e1.rad[2:]))
                 post = ph.signs(res.enclosure.c[None, :2], G1[None, :2], np.zeros(1),
-                                m_post)[0]
+                                m_post)
+                # rows each start keeps, up to the latest reading (1e-3 s after a crossing)
+                ph.apply_known(post, np.array([res.tau_hi + 1e-3]))
+                post = post[0]
                 pre = S.copy()
                 pre[k], post[k] = -res.slope_sign, res.slope_sign
                 p_pre = rows.possible(tuple(int(x) for x in pre))

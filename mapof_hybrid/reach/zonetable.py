@@ -14,6 +14,13 @@ wedge test of Eq. (9) on its own lines, which is tabulated per obstacle by evalu
 ``r_m < |xi - zeta| < r_d``; a line-sign vector met with two different zones or never
 met allows every zone 1..3. Outside every detection disk the zone is 1.
 
+A wedge line tangent to an obstacle's security circle (the edges through the target's
+tangent points, CORRECTED reading) leaves the whole disk on one side: a set certified on
+the other side is outside ``r_m`` (not zone 4) whatever the circle's own row says. That
+is what decides runs that follow such a line past the circle (:mod:`.frozen`). A line is
+taken as tangent within :data:`TANGENT` m (its points on the far side may then be inside
+the disk by that much: no position the simulator resolves).
+
 References
 ----------
 Archila, Vande Wouwer, Schiffer, Eq. (10).
@@ -33,7 +40,7 @@ from ..model.params import Geometry, Scenario
 from ..model.partition import Partition
 from ..sim.exact import ROW_BISECTOR, ROW_RD, ROW_RM, ROW_WEDGE, boundary_rows
 
-__all__ = ["ALL", "Rows", "rows_of"]
+__all__ = ["ALL", "TANGENT", "Rows", "rows_of"]
 
 Array = NDArray[np.float64]
 
@@ -42,6 +49,8 @@ ALL: frozenset[tuple[int, int]] = frozenset()
 
 #: Largest number of uncertain rows whose completions are enumerated.
 _MAX_FREE = 6
+#: Tolerance on a wedge line's distance from the obstacle to count as tangent to r_m, m.
+TANGENT = 1e-12
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,6 +70,9 @@ class Rows:
     obstacles: tuple[tuple[int, int, tuple[int, ...], dict[tuple[int, ...], int | None]], ...]
     #: bisector rows: (row, i, j); sign > 0 on the side of obstacle j
     bisectors: tuple[tuple[int, int, int], ...]
+    #: per obstacle: its wedge lines tangent to its r_m circle, with the sign of the side
+    #: away from the disk
+    tangent: tuple[tuple[tuple[int, int], ...], ...] = ()
     _memo: dict[tuple[int, ...], frozenset[tuple[int, int]]] = field(default_factory=dict,
                                                                       repr=False)
 
@@ -98,7 +110,9 @@ class Rows:
             if any((a == j and sv[row] > 0) or (b == j and sv[row] < 0)
                    for row, a, b in self.bisectors):
                 continue  # certified nearer to another obstacle
-            if sv[rm] <= 0:
+            outside = sv[rm] > 0 or (sv[rm] == 0 and self.tangent and any(
+                sv[row] == away for row, away in self.tangent[j]))
+            if not outside:
                 out.add((4, j))
             if sv[rm] < 0:
                 continue
@@ -143,6 +157,7 @@ def _rows(key: tuple, geometry: Geometry, reading: Reading | Partition) -> Rows:
     rad = np.array([np.sqrt(r[4]) if r[0] != 0.0 else 0.0 for r in rows])
     zs = np.asarray(zetas, dtype=float).reshape(-1, 2)
     obstacles = []
+    tangent = []
     h = 0.02
     for j, zeta in enumerate(zs):
         rm = next(i for i in range(K) if kind[i] == ROW_RM and owner[i][0] == j)
@@ -170,6 +185,13 @@ def _rows(key: tuple, geometry: Geometry, reading: Reading | Partition) -> Rows:
             keyv = tuple(1 if (int(u) >> i) & 1 else -1 for i in range(len(L)))
             table[keyv] = int(a) if a == b else None
         obstacles.append((rm, rd, lines, table))
+        tg = []
+        for i in lines:
+            nn = float(np.hypot(*n[i]))
+            g_z = float(n[i] @ zeta - k[i])
+            if nn > 0.0 and abs(abs(g_z) / nn - geometry.r_m) <= TANGENT:
+                tg.append((int(i), -1 if g_z > 0 else 1))
+        tangent.append(tuple(tg))
     bis = tuple((i, owner[i][0], owner[i][1]) for i in range(K) if kind[i] == ROW_BISECTOR)
     return Rows(is_line, n, k, c, rad, tuple(kind), tuple(r[5] for r in rows),
-                tuple(owner), tuple(obstacles), bis)
+                tuple(owner), tuple(obstacles), bis, tuple(tangent))
