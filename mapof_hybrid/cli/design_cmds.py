@@ -191,7 +191,7 @@ def _cmd_design(args: argparse.Namespace) -> int:
         print(f"  {name}: median {rec['sample']['median']:.3f} s, worst "
               f"{rec['sample']['worst']:.3f} s, clearance >= "
               f"{sm['clearance_lower_bound']:.4f} m, {sm['verdict']}; k_eta={d.gains.k_eta:g} "
-              f"k_d={d.gains.k_d:g} T_D2={d.dwell.T_D2:g}")
+              f"k_d={d.gains.k_d:g} k_g={d.gains.k_g:g} T_D2={d.dwell.T_D2:g}")
     if not res.front:
         print("no design on the front: none was certified proved with a verified stability "
               f"certificate (see {out / 'search_summary.json'})")

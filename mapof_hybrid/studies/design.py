@@ -87,8 +87,10 @@ class DesignBudget:
     falsify_budget: int = 60
     refine: int = 1
     max_certify: int = 4
-    k_eta: tuple[float, ...] = (2.4, 3.0, 3.77)
-    k_d: tuple[float, ...] = (4.37, 5.5)
+    k_eta: tuple[float, ...] = (2.4, 3.0, 3.77, 4.5)
+    k_d: tuple[float, ...] = (4.37, 5.5, 7.5)
+    #: gain of the avoidance modes' attraction to the virtual goal (Eq. 8)
+    k_g: tuple[float, ...] = (paper.GAINS.k_g, 3.0)
     T_D2: tuple[float, ...] = (4.5, 6.25)
     T_D1: tuple[float, ...] = (paper.DWELL.T_D1,)
     rules: tuple[Rules, ...] = (Rules.COROLLARY, Rules.PROMPT)
@@ -99,16 +101,16 @@ class DesignBudget:
     @classmethod
     def quick(cls) -> DesignBudget:
         return cls(n_sample=9, falsify_budget=10, refine=0, max_certify=1,
-                   k_eta=(2.4, 3.77), k_d=(4.37,), T_D2=(6.25,))
+                   k_eta=(2.4, 3.77), k_d=(4.37,), k_g=(paper.GAINS.k_g,), T_D2=(6.25,))
 
 
 def coarse_grid(budget: DesignBudget, base: Gains = paper.GAINS) -> list[Design]:
-    """The grid ``rules x k_eta x k_d x T_D1 x T_D2`` (``k_zeta``, ``k_g`` of ``base``;
+    """The grid ``rules x k_eta x k_d x k_g x T_D1 x T_D2`` (``k_zeta`` of ``base``;
     ``T_D2 < T_D1`` is raised to ``T_D1``)."""
-    return [Design(replace(base, k_eta=ke, k_d=kd), DwellTimes(T1, max(T2, T1)), r,
+    return [Design(replace(base, k_eta=ke, k_d=kd, k_g=kg), DwellTimes(T1, max(T2, T1)), r,
                    budget.T_t)
             for r in budget.rules for ke in budget.k_eta for kd in budget.k_d
-            for T1 in budget.T_D1 for T2 in budget.T_D2]
+            for kg in budget.k_g for T1 in budget.T_D1 for T2 in budget.T_D2]
 
 
 def reference_designs(sclass: ScenarioClass | None = None) -> list[Design]:
@@ -341,8 +343,13 @@ def design_search(
             pool[d.key] = d
         if new:
             screened += screen(new, f"refine{r + 1}")
+    # certified in this order: first the designs none of whose sampled runs enters a
+    # security disk (the region certifier leaves the starts that graze one undecided,
+    # docs/reach.md "Not done", so such a design is seldom proved on a whole region),
+    # each group fastest first; the front is still over every proved design
     survivors = sorted((s for s in screened if s["passed"]),
-                       key=lambda s: s["sample"]["median"])
+                       key=lambda s: (s["sample"]["max_mode4_stay"] > 0.0,
+                                      s["sample"]["median"]))
     say(f"{len(survivors)} of {len(screened)} designs survived screening")
     store: Any = {} if certified_store is None else certified_store
     certified: dict[str, dict[str, Any]] = {}

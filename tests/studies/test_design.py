@@ -98,7 +98,7 @@ def test_certifier_resolution():
 # --------------------------------------------------------------------------- the search
 SC = ScenarioClass.preset("scenario2")
 BUDGET = DesignBudget(n_sample=9, falsify_budget=8, refine=1, max_certify=2,
-                      k_eta=(2.4, 3.0), k_d=(4.37,), T_D2=(6.25,),
+                      k_eta=(2.4, 3.0), k_d=(4.37,), k_g=(paper.GAINS.k_g,), T_D2=(6.25,),
                       rules=(Rules.COROLLARY,))
 
 
@@ -130,6 +130,15 @@ def test_search_screens_refines_and_certifies(search):
     for k in res.front:
         assert res.certified[k]["stability"]["verified"]
         assert res.certified[k]["safety"]["verdict"] == "proved"
+
+
+def test_designs_that_stay_out_of_security_disks_are_certified_first(search):
+    res, _ = search
+    ok = [s for s in res.screened if s["passed"] and res.stability[s["key"]]["verified"]]
+    assert any(s["sample"]["max_mode4_stay"] > 0 for s in ok)  # both kinds survive
+    want = sorted(ok, key=lambda s: (s["sample"]["max_mode4_stay"] > 0,
+                                     s["sample"]["median"]))[:BUDGET.max_certify]
+    assert set(res.certified) == {s["key"] for s in want}
 
 
 def test_time_to_target_matches_the_reference_simulator(search):
@@ -333,12 +342,13 @@ def test_region_map_is_stored_as_plain_json():
 def test_coarse_grid_is_the_product():
     from mapof_hybrid.studies.design import coarse_grid
 
-    b = DesignBudget(k_eta=(2.0, 3.0), k_d=(4.0,), T_D1=(1.0, 2.0), T_D2=(1.5, 6.0),
-                     rules=(Rules.PROMPT, Rules.THEOREM))
+    b = DesignBudget(k_eta=(2.0, 3.0), k_d=(4.0,), k_g=(1.9, 3.0), T_D1=(1.0, 2.0),
+                     T_D2=(1.5, 6.0), rules=(Rules.PROMPT, Rules.THEOREM))
     g = coarse_grid(b)
-    assert len(g) == 2 * 2 * 1 * 2 * 2 == len({d.key for d in g})
+    assert len(g) == 2 * 2 * 1 * 2 * 2 * 2 == len({d.key for d in g})
     assert all(d.dwell.T_D2 >= d.dwell.T_D1 for d in g)
-    assert {(d.gains.k_zeta, d.gains.k_g) for d in g} == {(paper.GAINS.k_zeta, paper.GAINS.k_g)}
+    assert {d.gains.k_zeta for d in g} == {paper.GAINS.k_zeta}
+    assert {d.gains.k_g for d in g} == {1.9, 3.0}
 
 
 @pytest.mark.parametrize("key", ["gains", "dwell", "rules", "geometry", "scenario_class",
