@@ -69,6 +69,7 @@ from ..sim.trajectory import HybridTrajectory, Termination
 from .affine import REL, cell_sets, dist_lower, point_sets
 from .band import cross_band
 from .branch import Ctx, Outcome, Starts, across, cut_by, straddle_score, witness
+from .dwellcross import dwell_crossing
 from .events import Enclosure, cross, cross_return, expire, window_state
 from .frozen import frozen_lines
 from .graze import window
@@ -374,6 +375,14 @@ def _fork(ctx: Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
         if not (own and len(plans) == 1):
             run = witness(ctx, tr, i, None if stay else (z, j), sp_b, sub_b, mode)
         if run is None:
+            # the branch's centre state moved onto the side of each row that cuts it (a
+            # proposal only: the branch may hold a sliver of starts no sample hits)
+            x = sub_b.c
+            for e in known_b:
+                if len(e) == 2:
+                    x = across(ctx.rows, int(e[0]), int(e[1]), x)
+            run = continued(ctx.sim, tr, i, x, sub_b.t, mode, None if stay else (z, j))
+        if run is None:
             where = f"keeping mode {mode}" if stay else f"to mode {z}"
             raise Undecided(f"{why}; no start of the box found taking its branch {where}",
                              sub_b)
@@ -423,6 +432,8 @@ def _graze(ctx: Ctx, tr: Run, i: int, ph: Phase, st: Straddle, obs: int, from_re
         centre_to = (int(ev.to_mode), int(ev.obstacle))
     enc_in = window_state(ph.flow, enc, w.tau_a, w.tau_b)
     # (kept mode?, zone, enclosure, starts, known rows at the branch start)
+    # one branch per zone a start may read across the row, each with every crossing state
+    # (a start that reads another zone is in another branch: a sound over-approximation)
     plans: list[tuple[bool, tuple[int, int], Enclosure, Starts, tuple[Known, ...]]] = [
         (False, (w.z, w.j), enc_in, sp, ((w.k, -w.s0, ON_ROW),))]
     if not w.all_cross:
@@ -589,17 +600,30 @@ def _follow(ctx: Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
                 S = ph.signs(pc, pg, np.zeros(1), margin)
                 ph.apply_known(S, np.array([d_to]))
                 poss = rows.possible(tuple(int(x) for x in S[0]))
-                if poss != frozenset({to}):
-                    why = (f"zone at the dwell expiry t = {ev.t:.4g} s not certified for the "
-                           f"whole box")
-                    return _fork(ctx, tr, i, nxt, S[0], None, mode, obs, from_rep, dz,
-                                 d_to, d_to, margin, acc, why, sp)
                 known = ()
+                if poss != frozenset({to}):
+                    # one row still being crossed when the dwell ends: every start
+                    # switches at the later of the two (:mod:`.dwellcross`)
+                    dc = None
+                    unc = np.flatnonzero(S[0] == 0)
+                    if len(unc) == 1:
+                        r_x = cross(flow, enc, guard_row(rows, int(unc[0])), d_to,
+                                    0.25 * d_to)
+                        if not isinstance(r_x, str):
+                            dc = dwell_crossing(ph, int(unc[0]), r_x, to)
+                    if dc is None:
+                        why = (f"zone at the dwell expiry t = {ev.t:.4g} s not certified "
+                               f"for the whole box")
+                        return _fork(ctx, tr, i, nxt, S[0], None, mode, obs, from_rep, dz,
+                                     d_to, d_to, margin, acc, why, sp)
+                    acc.lb = min(acc.lb, dc.lb)
+                    nxt, known = dc.enclosure, dc.known
             else:
                 seg = next(s for s in tr.segments if s.t0 <= ev.t <= s.t1)
                 xi_sw, v_sw = (a[0] for a in seg.state(np.array([ev.t])))
                 k = _row_at(rows, xi_sw, v_sw)
                 res = cross(flow, enc, guard_row(rows, k), tau_est, tol)
+                plain = res if not isinstance(res, str) else None
                 on = [e[1] for e in ph.given if e[0] == k and len(e) > 2 and e[2] == ON_ROW]
                 if on and isinstance(res, str):
                     # every start sits on row k at elapsed 0: its return (the exit of a
@@ -672,14 +696,19 @@ def _follow(ctx: Ctx, tr: Run, i0: int, enc: Enclosure, mode: int, obs: int,
                 if ph.dmin(p_pre) <= res.tau_hi + DT:
                     raise Undecided(f"switch at t = {ev.t:.4g} s: zone before the crossing "
                                      f"could switch earlier", enc)
-                if p_post != want or dz[to[0]] > res.tau_lo - DT:
-                    why = (f"switch at t = {ev.t:.4g} s: zone after the crossing or its "
-                           f"dwell not the same for the whole box")
-                    return _fork(ctx, tr, i, res.enclosure, post, (k, res.slope_sign), mode,
-                                 obs, from_rep, dz, res.tau_lo, res.tau_hi, 1e-6, acc, why,
-                                 sp)
                 nxt = res.enclosure
                 known = ((k, res.slope_sign, ON_ROW),)
+                if p_post != want or dz[to[0]] > res.tau_lo - DT:
+                    # the dwell of the zone across may end inside the crossing window
+                    dc = dwell_crossing(ph, k, res, to, m_post) if res is plain else None
+                    if dc is None:
+                        why = (f"switch at t = {ev.t:.4g} s: zone after the crossing or "
+                               f"its dwell not the same for the whole box")
+                        return _fork(ctx, tr, i, res.enclosure, post, (k, res.slope_sign),
+                                     mode, obs, from_rep, dz, res.tau_lo, res.tau_hi, 1e-6,
+                                     acc, why, sp)
+                    acc.lb = min(acc.lb, dc.lb)
+                    nxt, known = dc.enclosure, dc.known
             from_rep = mode == 4
             mode, obs = to
             first = False

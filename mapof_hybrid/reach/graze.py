@@ -145,8 +145,9 @@ def _window_on(ph: Phase, tau: np.ndarray, cs: CellSets, S: np.ndarray, unc: np.
     # every step the window's crossings and zone readings touch
     last = min(n - 1, i_b + 1 + int(np.ceil(PEEK / STEP)))
     idx = np.arange(i_a, last + 1)
-    if np.delete(unc[idx], k, axis=1).any():
-        return "window: another row uncertain in the window"
+    # another row uncertain in the window (a far obstacle's line, a bisector, an r_d
+    # circle through the same corner) stays 0 in the sign vectors: ``possible`` reads it
+    # three-valued, so the checks below hold whichever sign it has for each start
     across: set[tuple[int, int]] = set()
     for i in idx:
         for side in ((s0, -s0) if i <= i_b else (s1,)):
