@@ -66,6 +66,24 @@ def _add_design(sub: Any) -> None:
     add_quiet_argument(p)
 
 
+def _front_figure(summary: dict[str, Any], path: Path, radius: float) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..report.design_plots import plot_design_front
+
+    fig = plot_design_front(summary, radius=radius)
+    try:
+        fig.savefig(path, dpi=120)
+    except OSError as exc:
+        raise MapofError(f"cannot write {path}: {exc}") from None
+    finally:
+        plt.close(fig)
+    print(f"figure written to {path}")
+
+
 class _FileStore:
     """Certification records kept as DIR/certified/<sha1 of key>.json (resume)."""
 
@@ -173,6 +191,7 @@ def _cmd_design(args: argparse.Namespace) -> int:
                               "min_clearance": s["sample"]["min_clearance"]}
                            for s in res.screened]
     write_json(out / "search_summary.json", summary)
+    _front_figure(summary, out / "front.png", sclass.radius)
     print(f"{len(res.screened)} designs screened, {len(res.certified)} certified, "
           f"{len(res.front)} on the front (median time to target vs certified clearance)")
     for label, key in res.references.items():
