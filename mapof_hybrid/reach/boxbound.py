@@ -432,8 +432,6 @@ def _graze(ctx: Ctx, tr: Run, i: int, ph: Phase, st: Straddle, obs: int, from_re
         centre_to = (int(ev.to_mode), int(ev.obstacle))
     enc_in = window_state(ph.flow, enc, w.tau_a, w.tau_b)
     # (kept mode?, zone, enclosure, starts, known rows at the branch start)
-    # one branch per zone a start may read across the row, each with every crossing state
-    # (a start that reads another zone is in another branch: a sound over-approximation)
     plans: list[tuple[bool, tuple[int, int], Enclosure, Starts, tuple[Known, ...]]] = [
         (False, (w.z, w.j), enc_in, sp, ((w.k, -w.s0, ON_ROW),))]
     if not w.all_cross:

@@ -10,10 +10,11 @@ a square root at the tangency), so no crossing map of :mod:`.events` encloses th
 :func:`window` finds the whole stretch ``[tau_a, tau_b]`` of elapsed time on which row
 ``k`` is uncertain, on a grid of ``STEP`` s, and checks what makes it a *window
 switch*: on it (and ``PEEK`` s beyond, where the simulator may read the zone after a
-crossing) every other row has a certified sign; on the side ``s0`` the set had before
-the window the zone allows no switch (the mode itself, or dwells that provably run
-past the window); on the other side it is one (zone, obstacle) ``(z, j)``, another mode,
-whose dwell has elapsed by ``tau_a``. Then every start either
+crossing), with every other row read three-valued (a row without a certified sign counts
+both ways in ``possible``), on the side ``s0`` the set had before the window the zone
+allows no switch (the mode itself, or dwells that provably run past the window); on the
+other side it is one (zone, obstacle) ``(z, j)``, another mode, whose dwell has elapsed
+by ``tau_a``. Then every start either
 
 * crosses row ``k`` at some elapsed ``tau(u)`` in the window and switches there to
   ``(z, j)`` (the zone it reads after the crossing is ``(z, j)``), its state the flow
