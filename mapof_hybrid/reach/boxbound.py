@@ -68,7 +68,7 @@ from ..sim.flow import ModeFlow, mode_flow
 from ..sim.trajectory import HybridTrajectory, Termination
 from .affine import REL, cell_sets, dist_lower, point_sets
 from .band import cross_band
-from .branch import Ctx, Outcome, Starts, across, cut_by, straddle_score, witness
+from .branch import Ctx, Outcome, Starts, across, cut_by, own_starts, straddle_score, witness
 from .dwellcross import dwell_crossing
 from .events import Enclosure, cross, cross_return, expire, window_state
 from .frozen import frozen_lines
@@ -527,17 +527,8 @@ def _split_frozen(ctx: Ctx, tr: Run, ph: Phase, st: Straddle, obs: int, from_rep
 
 def _own_run(ctx: Ctx, sp: Starts, row: int, sgn: int) -> Run | None:
     """The full run of a start of the branch ``sp`` strictly on the side ``sgn`` of line
-    ``row`` (centre, corners, seeded random starts of its parameter set)."""
-    from itertools import product
-
-    mid, half = 0.5 * (ctx.lo + ctx.hi), 0.5 * (ctx.hi - ctx.lo)
-    n = ctx.n_w
-    rng = np.random.default_rng([row, sgn + 1])
-    W = np.vstack([np.zeros(n), 0.9 * np.array(list(product((-1.0, 1.0), repeat=n))),
-                   rng.uniform(-1.0, 1.0, (24, n))])
-    for w in W:
-        p = mid.copy()
-        p[ctx.cols] += half[ctx.cols] * (sp.u0 + sp.M @ w)
+    ``row`` (:func:`~.branch.own_starts`)."""
+    for p in own_starts(ctx, sp, np.random.default_rng([row, sgn + 1])):
         if sgn * float(ctx.rows.n[row] @ p[:2] - ctx.rows.k[row]) <= 0.0:
             continue
         for sc in ctx.sim.scenarios([p]):

@@ -28,7 +28,8 @@ from .phase import Phase
 from .proposal import Run, Sim, continued, sampled
 from .zonetable import Rows
 
-__all__ = ["Ctx", "Outcome", "Starts", "across", "cut_by", "straddle_score", "witness"]
+__all__ = ["Ctx", "Outcome", "Starts", "across", "cut_by", "own_starts", "straddle_score",
+           "witness"]
 
 Array = NDArray[np.float64]
 
@@ -89,19 +90,10 @@ def witness(ctx: Ctx, tr: Run, i: int, to: tuple[int, int] | None, sp: Starts,
 
     sim = ctx.sim
     mid, half = 0.5 * (ctx.lo + ctx.hi), 0.5 * (ctx.hi - ctx.lo)
-    cols = ctx.cols
     seed = i * 7919 + (0 if to is None else 17 * to[0] + to[1])
     rng = np.random.default_rng(seed)
-    n = len(cols)
     # the branch's own starts draw from their own stream (the box's draws stay as before)
-    r_own = np.random.default_rng([seed, 1])
-    W = np.vstack([np.zeros(n), 0.9 * np.array(list(product((-1.0, 1.0), repeat=n))),
-                   r_own.uniform(-1.0, 1.0, (24, n))])
-    own = []
-    for w in W:
-        p = mid.copy()
-        p[cols] += half[cols] * (sp.u0 + sp.M @ w)
-        own.append(p)
+    own = own_starts(ctx, sp, np.random.default_rng([seed, 1]))
     got: Run | None = sampled(sim, tr, i, to, [own])
     if got is None:
         got = continued(sim, tr, i, sub.c, sub.t, mode, to)
@@ -115,6 +107,22 @@ def witness(ctx: Ctx, tr: Run, i: int, to: tuple[int, int] | None, sp: Starts,
         tries.append([np.array(p) for p in product(*sides)] + list(
             lo + (hi - lo) * rng.random((32, 4))))
     return sampled(sim, tr, i, to, tries)
+
+
+def own_starts(ctx: Ctx, sp: Starts, rng: np.random.Generator) -> list[Array]:
+    """Starts ``(x, y, vx, vy)`` of a branch's parameter set: its centre, its corners
+    pulled in to 0.9 and 24 draws of ``rng`` (box offsets ``u = u0 + M w``)."""
+    from itertools import product
+
+    mid, half, n = 0.5 * (ctx.lo + ctx.hi), 0.5 * (ctx.hi - ctx.lo), ctx.n_w
+    W = np.vstack([np.zeros(n), 0.9 * np.array(list(product((-1.0, 1.0), repeat=n))),
+                   rng.uniform(-1.0, 1.0, (24, n))])
+    out = []
+    for w in W:
+        p = mid.copy()
+        p[ctx.cols] += half[ctx.cols] * (sp.u0 + sp.M @ w)
+        out.append(p)
+    return out
 
 
 def cut_by(ctx: Ctx, enc: Enclosure, sp: Starts, rows_: list[int],
