@@ -204,11 +204,25 @@ def certify_candidate(design: Design, sclass: ScenarioClass, *,
         rm = certify_region(sclass.scenario, design.gains, sclass.geometry, design.dwell,
                             sclass.lo, sclass.hi, rules=design.rules.value,
                             radius=sclass.radius, horizon=sclass.horizon,
-                            **({"progress": progress} if progress is not None else {}),
+                            **({"progress": _box_counter(progress)}
+                               if progress is not None else {}),
                             **opts)
         safety = _json_map(rm)
         safety.setdefault("method", getattr(rm, "method", opts.get("method", "set")))
     return {"stability": stab, "safety": safety}
+
+
+def _box_counter(say: Callable[[str], None], every: int = 256) -> Callable[[int], None]:
+    """The region certifier's progress (boxes decided since the last call) as a line every
+    ``every`` boxes."""
+    done = [0]
+
+    def tick(k: int) -> None:
+        before, done[0] = done[0], done[0] + int(k)
+        if done[0] // every > before // every:
+            say(f"  {done[0]} boxes of the region map decided")
+
+    return tick
 
 
 def pareto_front(points: Sequence[tuple[float, float]]) -> list[int]:
@@ -376,7 +390,8 @@ def design_search(
         if cert_fn is not None:
             say(f"certifying {d.key}")
             rec = certify_candidate(d, sclass, certify_region=cert_fn, segments=segments,
-                                    region_options=region_options, stability=rec["stability"])
+                                    region_options=region_options, stability=rec["stability"],
+                                    progress=progress)
         rec.update(key=s["key"], design=s["design"], sample=s["sample"])
         store[s["key"]] = rec
         certified[s["key"]] = rec

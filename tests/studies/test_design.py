@@ -392,3 +392,21 @@ def _exact_clearance(s, d):
     tr = simulate(SC.scenario_at(s), d.gains, SC.geometry, d.dwell, rules=d.rules,
                   horizon=SC.horizon)
     return trajectory_clearance(tr).distance
+
+
+def test_region_progress_reaches_the_user_as_lines_not_box_counts():
+    # the region certifier reports boxes decided (ints); certify_candidate's progress
+    # prints lines (str): a certifier that ticks 300 boxes gives one line, no TypeError
+    from mapof_hybrid.studies.design import certify_candidate
+
+    def ticking(*a, progress=None, **k):
+        for _ in range(3):
+            progress(100)
+        return fake_certify_region(*a, **k)
+
+    said = []
+    rec = certify_candidate(Design(paper.GAINS, paper.DWELL, Rules.PROMPT), SC,
+                            certify_region=ticking, segments=8, progress=said.append)
+    assert rec["safety"] is not None
+    assert sum("boxes of the region map decided" in s for s in said) == 1
+    assert "300 boxes" in next(s for s in said if "boxes" in s)
