@@ -451,8 +451,9 @@ def _graze(ctx: Ctx, tr: Run, i: int, ph: Phase, st: Straddle, obs: int, from_re
             # 150 unknown leaves decided, at a third of the time of the others)
             reentry = w.tau_a == 0.0 and any(
                 e[0] == w.k and len(e) > 2 and e[2] == ON_ROW for e in ph.given)
+            # a start keeping the mode does not switch before the window closes
             run = witness(ctx, tr, i, None if stay else zj, sp_b, sub, mode,
-                          grow=not (stay or reentry))
+                          grow=not (stay or reentry), not_before=prev + w.tau_b)
         if run is None and not stay:
             # the window's middle state moved across the row (a proposal only: a part
             # of the enclosure no sampled start reaches, e.g. a remainder straddling)

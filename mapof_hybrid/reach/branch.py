@@ -79,13 +79,15 @@ class Starts:
 
 
 def witness(ctx: Ctx, tr: Run, i: int, to: tuple[int, int] | None, sp: Starts,
-             sub: Enclosure, mode: int, grow: bool = True) -> Run | None:
+             sub: Enclosure, mode: int, grow: bool = True,
+             not_before: float = -np.inf) -> Run | None:
     """A run proposing the branch of switch ``i`` to ``to`` (``None``: the branch that
     keeps ``mode``), :mod:`.proposal`: batch-kernel runs of the branch's own starts (the
     centre and corners of its parameter set, seeded random ones), the run continued from
     the branch enclosure's centre at the switch (``sub``), then runs of the box's
     corners, edge midpoints and random starts, then of boxes 2, 4 and 8 times as wide
-    around its centre (``grow``). None if none takes the branch."""
+    around its centre (``grow``). None if none takes the branch. A branch keeping the
+    mode is not proposed by a run that switches before ``not_before`` s."""
     from itertools import product
 
     sim = ctx.sim
@@ -94,9 +96,12 @@ def witness(ctx: Ctx, tr: Run, i: int, to: tuple[int, int] | None, sp: Starts,
     rng = np.random.default_rng(seed)
     # the branch's own starts draw from their own stream (the box's draws stay as before)
     own = own_starts(ctx, sp, np.random.default_rng([seed, 1]))
-    got: Run | None = sampled(sim, tr, i, to, [own])
+    got: Run | None = sampled(sim, tr, i, to, [own], not_before)
     if got is None:
         got = continued(sim, tr, i, sub.c, sub.t, mode, to)
+        if (got is not None and to is None and i < len(got.events)
+                and got.events[i].t < not_before):
+            got = None
     if got is not None or not grow:
         return got
     tries: list[list[Array]] = []
@@ -106,7 +111,7 @@ def witness(ctx: Ctx, tr: Run, i: int, to: tuple[int, int] | None, sp: Starts,
                  for a, b in zip(lo, hi, strict=True)]
         tries.append([np.array(p) for p in product(*sides)] + list(
             lo + (hi - lo) * rng.random((32, 4))))
-    return sampled(sim, tr, i, to, tries)
+    return sampled(sim, tr, i, to, tries, not_before)
 
 
 def own_starts(ctx: Ctx, sp: Starts, rng: np.random.Generator) -> list[Array]:

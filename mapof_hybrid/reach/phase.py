@@ -8,7 +8,9 @@ the positions are enclosed step by step (:func:`mapof_hybrid.reach.affine.cell_s
 that no zone the step may be in allows a switch before the phase's own (the dwells of
 Eq. (11) under the rules), and accumulates the clearance bounds
 (:class:`Acc`). Rows whose sign every start has at the phase start (the guard just
-crossed, the rows a fork cut the set by) keep it while their slope does.
+crossed, the rows a fork cut the set by) keep it while their slope does; the row just
+crossed also while its second derivative, or ``g'' + k_d g'`` (:mod:`.noreturn`), has
+the new side's sign.
 
 Units: m, s.
 
@@ -28,6 +30,7 @@ from numpy.typing import NDArray
 from ..sim.flow import ModeFlow
 from .affine import ABS, REL, CellSets, cell_sets, dist_lower, dist_upper, line_range, point_sets
 from .events import Enclosure, GuardRow, curvature_range
+from .noreturn import damped_range
 from .zonetable import ALL, Rows
 
 __all__ = ["Acc", "DT", "Known", "ON_ROW", "Phase", "Straddle", "Undecided", "guard_row"]
@@ -174,7 +177,8 @@ class Phase:
         its slope has the sign on every step; for a row just crossed (``on_row``: every
         start on it at elapsed 0, its slope there of the sign or 0), also while the
         second derivative has the sign (``sign g`` starts at 0, non-decreasing, then
-        strictly convex: positive after 0)."""
+        strictly convex: positive after 0), or while ``g'' + k_d g'`` has it
+        (:mod:`.noreturn`: the slope then keeps the sign)."""
         # fine steps first: a short visit to r_m turns back within milliseconds
         tau = np.concatenate([np.linspace(0.0, 0.01, 21), np.linspace(0.0125, 0.2, 16),
                               np.linspace(0.25, 1.0, 16)])
@@ -183,9 +187,10 @@ class Phase:
         good = lo > 0 if sign > 0 else hi < 0
         n_ok = len(good) if good.all() else int(np.argmin(good))
         if on_row:
-            lo2, hi2 = curvature_range(guard_row(self.rows, k), cs)
-            good2 = lo2 > 0 if sign > 0 else hi2 < 0
-            n_ok = max(n_ok, len(good2) if good2.all() else int(np.argmin(good2)))
+            row = guard_row(self.rows, k)
+            for lo2, hi2 in (curvature_range(row, cs), damped_range(row, self.flow, cs)):
+                good2 = lo2 > 0 if sign > 0 else hi2 < 0
+                n_ok = max(n_ok, len(good2) if good2.all() else int(np.argmin(good2)))
         return float(tau[n_ok])
 
     def _fails(self, tau: Array) -> tuple[NDArray[np.bool_], Array, NDArray[np.bool_]]:

@@ -103,10 +103,12 @@ def _key(e: SwitchEvent) -> tuple[int, int]:
 
 
 def sampled(sim: Sim, tr: Run, i: int, to: tuple[int, int] | None,
-            tries: Sequence[Sequence[Array]]) -> HybridTrajectory | None:
+            tries: Sequence[Sequence[Array]], not_before: float = -np.inf
+            ) -> HybridTrajectory | None:
     """The first run among the starts of ``tries`` (tried list by list) whose first ``i``
     switches are ``tr``'s and whose switch ``i`` goes to ``to``; ``to`` None: a branch
-    that keeps the mode (switch ``i``, if any, is not ``tr``'s within 10 ms)."""
+    that keeps the mode (switch ``i``, if any, is not ``tr``'s within 10 ms, nor before
+    ``not_before`` s: a kept mode the branch knows to last that long)."""
     want = [_key(e) for e in tr.events[:i]] + ([] if to is None else [to])
     t_i = tr.events[i].t if i < len(tr.events) else np.inf
     # only the first i + 1 switches are compared: runs up to 5 s past the proposing
@@ -127,6 +129,8 @@ def sampled(sim: Sim, tr: Run, i: int, to: tuple[int, int] | None,
             if to is None and i < len(r.events) and (
                     _key(r.events[i]) == _key(tr.events[i]) and abs(r.events[i].t - t_i) < 1e-2):
                 continue  # the proposing run's own switch, not a kept mode
+            if to is None and i < len(r.events) and r.events[i].t < not_before:
+                continue  # a switch the branch has ruled out (e.g. inside its window)
             return sim.run(sc)
     return None
 

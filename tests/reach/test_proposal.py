@@ -62,3 +62,16 @@ def test_sampled_finds_the_start_that_takes_a_branch():
     got = sampled(_sim(sc, "corollary"), ta, 0, kb, [[np.array(a)], [np.array(b)]])
     assert got is not None and (int(got.events[0].to_mode), got.events[0].obstacle) == kb
     assert sampled(_sim(sc, "corollary"), ta, 0, (4, 7), [[np.array(a)]]) is None
+
+
+def test_a_kept_mode_is_not_proposed_by_a_run_switching_before_the_window_closes():
+    sc = paper.SCENARIO_2
+    tr = simulate(sc.with_start((-5.0, -6.0)), *P, rules="prompt")
+    other = (-6.5, -6.0, 0.0, 0.0)
+    tb = simulate(sc.with_start(other[:2]), *P, rules="prompt")
+    t_b = tb.events[0].t
+    assert abs(t_b - tr.events[0].t) > 2e-2  # not the proposing run's own switch
+    sim = _sim(sc, "prompt")
+    got = sampled(sim, tr, 0, None, [[np.array(other)]], not_before=t_b - 1e-3)
+    assert got is not None and got.events[0].t == pytest.approx(t_b, abs=1e-6)
+    assert sampled(sim, tr, 0, None, [[np.array(other)]], not_before=t_b + 1e-3) is None
