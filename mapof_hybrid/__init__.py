@@ -20,7 +20,7 @@ from .errors import (
 from .model import paper
 from .model.params import DwellTimes, Gains, Geometry, Mode, Scenario, check_scenario
 
-__version__ = "0.3.5"
+__version__ = "0.3.6"
 
 __all__ = [
     "CertificateError",
