@@ -47,7 +47,7 @@ def _add_design(sub: Any) -> None:
     p.add_argument("--max-certify", type=positive_int, default=None, metavar="N",
                    help="certify at most the N fastest survivors (default 4)")
     p.add_argument("--max-boxes", type=positive_int, default=None, metavar="N",
-                   help="box budget of the region certifier per design")
+                   help="box budget of the region certifier per design (default 6000)")
     p.add_argument("--certifier", default=None, metavar="MODULE:FUNCTION",
                    help="region certifier (default mapof_hybrid.safety.region:certify_region)")
     p.add_argument("--screen-only", action="store_true",

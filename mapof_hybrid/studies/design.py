@@ -97,11 +97,16 @@ class DesignBudget:
     T_t: float = paper.T_T
     #: Values ``T_t`` may be raised to when a sampled mode-4 stay exceeds it.
     T_t_ladder: tuple[float, ...] = (0.75, 1.0)
+    #: Box budget of the region certificate of one design (``certify_region``'s
+    #: ``max_boxes``, unless ``region_options`` gives one): the scenario2 region under
+    #: ``prompt`` with the paper's gains is proved in 3899 boxes (docs/safety.md).
+    max_boxes: int = 6000
 
     @classmethod
     def quick(cls) -> DesignBudget:
         return cls(n_sample=9, falsify_budget=10, refine=0, max_certify=1,
-                   k_eta=(2.4, 3.77), k_d=(4.37,), k_g=(paper.GAINS.k_g,), T_D2=(6.25,))
+                   k_eta=(2.4, 3.77), k_d=(4.37,), k_g=(paper.GAINS.k_g,), T_D2=(6.25,),
+                   max_boxes=2000)
 
 
 def coarse_grid(budget: DesignBudget, base: Gains = paper.GAINS) -> list[Design]:
@@ -331,6 +336,8 @@ def design_search(
     ex = dict(executor or {})
     out_path = ex.pop("out", None)
     region_options = dict(region_options or {})
+    if cert_fn is not None:
+        region_options.setdefault("max_boxes", budget.max_boxes)
     if cert_fn is not None and "executor" not in region_options:
         # the region's boxes on the same workers (a certifier takes ``executor``, as
         # ``safety.region.certify_region`` does)
@@ -357,13 +364,11 @@ def design_search(
             pool[d.key] = d
         if new:
             screened += screen(new, f"refine{r + 1}")
-    # certified in this order: first the designs none of whose sampled runs enters a
-    # security disk (the region certifier leaves the starts that graze one undecided,
-    # docs/reach.md "Not done", so such a design is seldom proved on a whole region),
-    # each group fastest first; the front is still over every proved design
+    # certified fastest first (since 0.3.6 the region certifier also decides the starts
+    # that graze a security disk, docs/reach.md step 2h, so a design whose sampled runs
+    # visit mode 4 is no longer put last); the front is over every proved design
     survivors = sorted((s for s in screened if s["passed"]),
-                       key=lambda s: (s["sample"]["max_mode4_stay"] > 0.0,
-                                      s["sample"]["median"]))
+                       key=lambda s: s["sample"]["median"])
     say(f"{len(survivors)} of {len(screened)} designs survived screening")
     store: Any = {} if certified_store is None else certified_store
     certified: dict[str, dict[str, Any]] = {}

@@ -10,6 +10,7 @@ the preset box, the reference simulator (sim.exact.simulate) for the time to tar
 from __future__ import annotations
 
 import importlib.util
+from dataclasses import replace
 import json
 import math
 
@@ -132,13 +133,28 @@ def test_search_screens_refines_and_certifies(search):
         assert res.certified[k]["safety"]["verdict"] == "proved"
 
 
-def test_designs_that_stay_out_of_security_disks_are_certified_first(search):
+def test_the_fastest_survivors_are_certified_whether_or_not_they_visit_mode_4(search):
     res, _ = search
     ok = [s for s in res.screened if s["passed"] and res.stability[s["key"]]["verified"]]
     assert any(s["sample"]["max_mode4_stay"] > 0 for s in ok)  # both kinds survive
-    want = sorted(ok, key=lambda s: (s["sample"]["max_mode4_stay"] > 0,
-                                     s["sample"]["median"]))[:BUDGET.max_certify]
+    want = sorted(ok, key=lambda s: s["sample"]["median"])[:BUDGET.max_certify]
     assert set(res.certified) == {s["key"] for s in want}
+
+
+def test_the_region_certificate_gets_the_budgets_box_count_unless_given(search):
+    res, _ = search
+    cands = [Design.from_dict(rec["design"]) for rec in res.certified.values()]
+    seen = []
+
+    def cert(*a, max_boxes=None, **kw):
+        seen.append(max_boxes)
+        return fake_certify_region(*a, max_boxes=max_boxes, **kw)
+
+    one = replace(BUDGET, max_certify=1, max_boxes=1234, refine=0)
+    design_search(SC, budget=one, certify_region=cert, candidates=cands, segments=8)
+    design_search(SC, budget=one, certify_region=cert, candidates=cands, segments=8,
+                  region_options={"max_boxes": 77})
+    assert seen == [1234, 77]
 
 
 def test_time_to_target_matches_the_reference_simulator(search):
