@@ -10,9 +10,9 @@ the preset box, the reference simulator (sim.exact.simulate) for the time to tar
 from __future__ import annotations
 
 import importlib.util
-from dataclasses import replace
 import json
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
