@@ -165,6 +165,10 @@ def _cmd_certify(args: argparse.Namespace) -> int:
         text = next(t for t in reasons if re.sub(r"\d[\d.e+-]*", "#", t) == kind)
         print(f"  most common reason of the unknown leaves ({n} of {len(reasons)}), e.g.: "
               f"{text}")
+    if fr.get("unknown", 0.0) > 0.0 and rmap.boxes >= args.max_boxes - 1:
+        print(f"  the budget of {args.max_boxes} boxes ran out with unknown leaves left: a "
+              f"larger --max-boxes decides more (the preset's prompt map is proved in "
+              f"3899)")
     if rmap.counterexample is not None:
         ce = rmap.counterexample
         print(f"  counterexample: start {ce.start} velocity {ce.start_velocity}, exact "

@@ -98,3 +98,11 @@ def test_errors_are_one_line(tmp_path, capsys):
 
 def test_one_line_per_subcommand():
     assert set(SUBCOMMANDS) >= {"limits", "certify"}
+
+
+def test_certify_says_when_the_box_budget_ran_out(capsys):
+    assert main(["safety", "certify", "--preset", "scenario2", "--rules", "prompt",
+                 "--max-boxes", "3", "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "verdict unknown" in out
+    assert "the budget of 3 boxes ran out" in out and "--max-boxes" in out
