@@ -46,6 +46,10 @@ def _add_design(sub: Any) -> None:
                    help="falsifier simulations per candidate in the screening (default 60)")
     p.add_argument("--max-certify", type=positive_int, default=None, metavar="N",
                    help="certify at most the N fastest survivors (default 4)")
+    p.add_argument("--order", choices=("cheap", "fastest"), default=None,
+                   help="certify first the designs that never enter a security disk "
+                   "(cheap, the default: a front in minutes) or the fastest (designs "
+                   "that visit mode 4 take minutes each)")
     p.add_argument("--max-boxes", type=positive_int, default=None, metavar="N",
                    help="box budget of the region certifier per design (default 6000)")
     p.add_argument("--certifier", default=None, metavar="MODULE:FUNCTION",
@@ -169,7 +173,7 @@ def _cmd_design(args: argparse.Namespace) -> int:
         raise MapofError(f"cannot create {out}: {exc}") from None
     budget = DesignBudget.quick() if args.quick else DesignBudget()
     for opt, field in (("sample", "n_sample"), ("falsify_budget", "falsify_budget"),
-                       ("max_certify", "max_certify")):
+                       ("max_certify", "max_certify"), ("order", "order")):
         if getattr(args, opt) is not None:
             budget = replace(budget, **{field: getattr(args, opt)})
     if args.scheduler is not None and args.dask:

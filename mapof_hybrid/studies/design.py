@@ -40,7 +40,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import MapofError
+from ..errors import MapofError, ParameterError
 from ..model import paper
 from ..model.params import DwellTimes, Gains, Scenario
 from ..model.supervisor import Rules
@@ -79,6 +79,10 @@ __all__ = [
 
 
 # --------------------------------------------------------------------------- grid
+#: Orders of certification (:attr:`DesignBudget.order`).
+ORDERS = ("cheap", "fastest")
+
+
 @dataclass(frozen=True)
 class DesignBudget:
     """How much the search spends (``quick`` for CI and the notebook)."""
@@ -101,6 +105,17 @@ class DesignBudget:
     #: ``max_boxes``, unless ``region_options`` gives one): the scenario2 region under
     #: ``prompt`` with the paper's gains is proved in 3899 boxes (docs/safety.md).
     max_boxes: int = 6000
+    #: Order of the certification among the survivors with a verified stability
+    #: certificate: ``"cheap"``, first those none of whose sampled runs enters a security
+    #: disk (each proved on the scenario2 region in about 30 s: a front in minutes), each
+    #: group fastest first; ``"fastest"``, fastest first (designs that visit mode 4 take
+    #: 5-12 min each on 2 workers, and some stay unknown at ``max_boxes``).
+    order: str = "cheap"
+
+    def __post_init__(self) -> None:
+        if self.order not in ORDERS:
+            raise ParameterError(f"order must be one of {', '.join(ORDERS)}, "
+                                 f"got {self.order!r}")
 
     @classmethod
     def quick(cls) -> DesignBudget:
@@ -271,7 +286,8 @@ class DesignResult:
                 "stability": self.stability,
                 "budget": {"n_sample": self.budget.n_sample,
                            "falsify_budget": self.budget.falsify_budget,
-                           "refine": self.budget.refine, "max_certify": self.budget.max_certify}}
+                           "refine": self.budget.refine, "max_certify": self.budget.max_certify,
+                           "max_boxes": self.budget.max_boxes, "order": self.budget.order}}
 
 
 def _proved(rec: Mapping[str, Any]) -> bool:
@@ -364,11 +380,15 @@ def design_search(
             pool[d.key] = d
         if new:
             screened += screen(new, f"refine{r + 1}")
-    # certified fastest first (since 0.3.6 the region certifier also decides the starts
-    # that graze a security disk, docs/reach.md step 2h, so a design whose sampled runs
-    # visit mode 4 is no longer put last); the front is over every proved design
+    # certified in the budget's order: "cheap" puts first the designs none of whose
+    # sampled runs enters a security disk (proved in about 30 s each); a design that
+    # visits mode 4 may be proved too (since 0.3.6, docs/reach.md step 2h) but takes
+    # minutes, and some stay unknown; "fastest" ignores that. The front is over every
+    # proved design.
     survivors = sorted((s for s in screened if s["passed"]),
-                       key=lambda s: s["sample"]["median"])
+                       key=lambda s: ((budget.order == "cheap"
+                                       and s["sample"]["max_mode4_stay"] > 0.0),
+                                      s["sample"]["median"]))
     say(f"{len(survivors)} of {len(screened)} designs survived screening")
     store: Any = {} if certified_store is None else certified_store
     certified: dict[str, dict[str, Any]] = {}

@@ -133,12 +133,40 @@ def test_search_screens_refines_and_certifies(search):
         assert res.certified[k]["safety"]["verdict"] == "proved"
 
 
-def test_the_fastest_survivors_are_certified_whether_or_not_they_visit_mode_4(search):
+def test_designs_that_stay_out_of_security_disks_are_certified_first(search):
     res, _ = search
     ok = [s for s in res.screened if s["passed"] and res.stability[s["key"]]["verified"]]
     assert any(s["sample"]["max_mode4_stay"] > 0 for s in ok)  # both kinds survive
-    want = sorted(ok, key=lambda s: s["sample"]["median"])[:BUDGET.max_certify]
+    want = sorted(ok, key=lambda s: (s["sample"]["max_mode4_stay"] > 0,
+                                     s["sample"]["median"]))[:BUDGET.max_certify]
     assert set(res.certified) == {s["key"] for s in want}
+
+
+def test_order_fastest_certifies_the_fastest_survivors_whatever_they_visit(search):
+    res, _ = search
+    ok = [s for s in res.screened if s["passed"] and res.stability[s["key"]]["verified"]]
+    # plus two slow designs whose sampled runs stay out of the security disks
+    calm = [Design(replace(paper.GAINS, k_eta=ke, k_d=7.5, k_g=3.0), paper.DWELL,
+                   Rules.PROMPT, paper.T_T) for ke in (2.4, 3.0)]
+    cands = [Design.from_dict(s["design"]) for s in ok] + calm
+    runs = {o: design_search(SC, budget=replace(BUDGET, refine=0, order=o),
+                             certify_region=fake_certify_region, candidates=cands,
+                             segments=8)
+            for o in ("cheap", "fastest")}
+    ok2 = [s for s in runs["fastest"].screened
+           if s["passed"] and runs["fastest"].stability[s["key"]]["verified"]]
+    assert any(s["sample"]["max_mode4_stay"] == 0.0 for s in ok2)
+    for o, key in (("fastest", lambda s: s["sample"]["median"]),
+                   ("cheap", lambda s: (s["sample"]["max_mode4_stay"] > 0,
+                                        s["sample"]["median"]))):
+        want = sorted(ok2, key=key)[:BUDGET.max_certify]
+        assert set(runs[o].certified) == {s["key"] for s in want}
+    assert set(runs["fastest"].certified) != set(runs["cheap"].certified)
+
+
+def test_an_unknown_order_is_refused():
+    with pytest.raises(ParameterError, match="order must be one of cheap, fastest"):
+        DesignBudget(order="slowest")
 
 
 def test_the_region_certificate_gets_the_budgets_box_count_unless_given(search):
