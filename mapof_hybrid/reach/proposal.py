@@ -162,7 +162,9 @@ def continued(sim: Sim, tr: Run, i: int, state: Array, t_sw: float, mode: int,
     if r.termination not in (Termination.TARGET_REACHED, Termination.HORIZON):
         return None
     s0 = r.segments[0]
-    z, j = (mode, -1) if to is None else to
+    # a kept mode keeps the obstacle it was entered for (switch i - 1 of ``tr``)
+    kept = int(tr.events[i - 1].obstacle) if (i > 0 and mode != 1) else -1
+    z, j = (mode, kept) if to is None else to
     if int(s0.mode) != z or (z != 1 and int(s0.obstacle) != j):
         return None
     head = list(tr.events[:i])

@@ -75,3 +75,21 @@ def test_a_kept_mode_is_not_proposed_by_a_run_switching_before_the_window_closes
     got = sampled(sim, tr, 0, None, [[np.array(other)]], not_before=t_b - 1e-3)
     assert got is not None and got.events[0].t == pytest.approx(t_b, abs=1e-6)
     assert sampled(sim, tr, 0, None, [[np.array(other)]], not_before=t_b + 1e-3) is None
+
+
+def test_a_run_continued_in_a_kept_avoidance_mode_keeps_its_obstacle():
+    # a kept mode 2 or 3 was entered for an obstacle (switch i - 1): the continued run
+    # must be accepted when it goes on in that mode for that obstacle (it was refused,
+    # compared with obstacle -1, so a kept avoidance mode was never proposed this way)
+    sc = paper.SCENARIO_2.with_start((-5.0, 2.0))
+    tr = simulate(sc, *P, rules="corollary")
+    e0, e1 = tr.events[0], tr.events[1]
+    assert int(e0.to_mode) in (2, 3) and e0.obstacle >= 0
+    t = e0.t + 0.25 * (e1.t - e0.t)
+    xi, v = (a[0] for a in next(s for s in tr.segments if s.t0 <= t <= s.t1).state(
+        np.array([t])))
+    got = continued(_sim(sc, "corollary"), tr, 1, np.concatenate([xi, v]), t,
+                    int(e0.to_mode), None)
+    assert got is not None
+    after = next(s for s in got.segments if s.t0 <= t + 1e-3 <= s.t1)
+    assert (int(after.mode), after.obstacle) == (int(e0.to_mode), e0.obstacle)
