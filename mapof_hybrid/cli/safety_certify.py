@@ -167,8 +167,7 @@ def _cmd_certify(args: argparse.Namespace) -> int:
               f"{text}")
     if fr.get("unknown", 0.0) > 0.0 and rmap.boxes >= args.max_boxes - 1:
         print(f"  the budget of {args.max_boxes} boxes ran out with unknown leaves left: a "
-              f"larger --max-boxes decides more (the preset's prompt map is proved in "
-              f"3899)")
+              f"larger --max-boxes may decide more")
     if rmap.counterexample is not None:
         ce = rmap.counterexample
         print(f"  counterexample: start {ce.start} velocity {ce.start_velocity}, exact "
