@@ -56,6 +56,16 @@ def main() -> int:
           f"workers {args.workers}")
     print(f"{'case':>20} {'method':>6} {'verdict':>12} {'boxes':>6} {'safe':>7} "
           f"{'unknown':>7} {'time (s)':>9}")
+    # the first call of a process compiles (or loads from numba's cache) the batch kernel
+    # and builds zone tables: done once here, before any timing, so neither method pays it
+    t0 = time.perf_counter()
+    x, y = paper.SCENARIO_1.start
+    for method in methods:
+        certify_region(paper.SCENARIO_1, paper.GAINS, paper.GEOMETRY, paper.DWELL,
+                       (x, y, 0.0, 0.0), (x + 1e-3, y + 1e-3, 0.0, 0.0), rules="corollary",
+                       method=method, max_boxes=1, executor={"workers": 1})
+    print(f"warm-up (batch kernel, zone tables; not counted): "
+          f"{time.perf_counter() - t0:.2f} s")
     cases = [(n, sc, lo, hi, "corollary") for n, sc, lo, hi in _cases(args.quick)]
     if args.prompt:
         cases += [(f"{n} prompt", sc, lo, hi, "prompt") for n, sc, lo, hi, _ in cases[-1:]]
