@@ -13,7 +13,9 @@ and obstacles and a box of starts (the ``scenario2`` preset of
    search at a small budget);
 2. refines the continuous parameters around the fastest survivor (a pattern search:
    ``k_eta``, ``k_d``, ``T_D2`` moved by half the grid step, ``refine`` rounds);
-3. certifies only the fastest survivors: the LMI dwell certificate for the design's
+3. certifies only the first survivors in :attr:`DesignBudget.order` (by default those
+   whose sampled runs stay out of every security disk first, each group fastest first):
+   the LMI dwell certificate for the design's
    dwell times and rule (:func:`mapof_hybrid.certify.lmi.recovery_certificate`, claim
    rules :data:`CERTIFIED_RULES`) and the region certificate of reach-avoid through the
    *injected* ``certify_region`` (``docs/design.md``; by default
