@@ -280,6 +280,16 @@ def _run(tr: HybridTrajectory, sc: Scenario, gains: Gains, geometry: Geometry,
                     reason=out.reason)
 
 
+def _joined(acc: Acc, outs: list[Outcome]) -> Outcome:
+    """The outcome of branches that share out every start of a set: lower bounds meet
+    (with what was accumulated before the split), upper bounds join, the target is
+    certified if every branch certifies it."""
+    return Outcome(min([acc.lb, *(o.lb for o in outs)]),
+                   min(acc.ub, max(o.ub for o in outs)), all(o.reaches for o in outs),
+                   min(o.t_claim for o in outs), sum(o.branches for o in outs),
+                   next((o.reason for o in outs if o.reason), ""))
+
+
 def _fork(ctx: Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
           crossed: tuple[int, int] | None, mode: int, obs: int, from_rep: bool,
           dz: dict[int, float], tau_lo: float, tau_hi: float, margin: float, acc: Acc,
@@ -400,12 +410,7 @@ def _fork(ctx: Ctx, tr: Run, i: int, enc: Enclosure, sv: NDArray[np.int8],
         else:
             outs.append(_follow(ctx, run, i + 1, sub_b, z, j, mode == 4, False, known_b,
                                 a_b, run is not tr or sub_b is not enc, sp_b))
-    # every start takes one branch: lower bounds meet, upper bounds join
-    lb = min([acc.lb, *(o.lb for o in outs)])
-    ub_b = max(o.ub for o in outs)
-    return Outcome(lb, min(acc.ub, ub_b), all(o.reaches for o in outs),
-                    min(o.t_claim for o in outs), sum(o.branches for o in outs),
-                    next((o.reason for o in outs if o.reason), ""))
+    return _joined(acc, outs)
 
 
 def _graze(ctx: Ctx, tr: Run, i: int, ph: Phase, st: Straddle, obs: int, from_rep: bool,
@@ -471,10 +476,7 @@ def _graze(ctx: Ctx, tr: Run, i: int, ph: Phase, st: Straddle, obs: int, from_re
         else:
             outs.append(_follow(ctx, run, i + 1, sub, zj[0], zj[1], mode == 4, False, known,
                                 a_b, True, sp_b))
-    lb = min([acc.lb, *(o.lb for o in outs)])
-    return Outcome(lb, min(acc.ub, max(o.ub for o in outs)), all(o.reaches for o in outs),
-                   min(o.t_claim for o in outs), sum(o.branches for o in outs),
-                   next((o.reason for o in outs if o.reason), ""))
+    return _joined(acc, outs)
 
 
 def _split_frozen(ctx: Ctx, tr: Run, ph: Phase, st: Straddle, obs: int, from_rep: bool,
@@ -520,10 +522,7 @@ def _split_frozen(ctx: Ctx, tr: Run, ph: Phase, st: Straddle, obs: int, from_rep
         known = (*ph.given, (row, sgn, fz[row]))
         outs.append(_follow(ctx, run, 0, sub, ph.mode, obs, from_rep, first, known, a_b,
                             loose or run is not tr, sp_b, t_prev=t_prev, dz0=ph.dz))
-    return Outcome(min([acc.lb, *(o.lb for o in outs)]),
-                   min(acc.ub, max(o.ub for o in outs)), all(o.reaches for o in outs),
-                   min(o.t_claim for o in outs), sum(o.branches for o in outs),
-                   next((o.reason for o in outs if o.reason), ""))
+    return _joined(acc, outs)
 
 
 def _own_run(ctx: Ctx, sp: Starts, row: int, sgn: int) -> Run | None:

@@ -20,6 +20,7 @@ from typing import Any
 
 from ..model import paper
 from ..model.params import DwellTimes, Gains, Geometry
+from ..runtime import progress_lines
 from .markdown import md_table
 
 __all__ = ["MAX_BOXES", "QUICK_REGION", "region_maps"]
@@ -97,16 +98,9 @@ def _box_counter(say: Callable[[str], None], rules: str,
                  every: int = 256) -> Callable[[int], None]:
     """A ``certify_region`` progress callback that says a line every ``every`` boxes
     (the full maps take minutes each)."""
-    done = [0, every]
-
-    def advance(n: int) -> None:
-        done[0] += n
-        if done[0] >= done[1]:
-            say(f"safety: region map under {rules}: {done[0]} tasks done (boxes, then "
-                "the samples of the leaves not proved safe)")
-            done[1] = (done[0] // every + 1) * every
-
-    return advance
+    return progress_lines(say, lambda n: f"safety: region map under {rules}: {n} tasks "
+                          "done (boxes, then the samples of the leaves not proved safe)",
+                          every)
 
 
 def _samples(rules: str, quick: bool) -> int:

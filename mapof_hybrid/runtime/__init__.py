@@ -14,7 +14,7 @@ dask is imported only when a dask backend is asked for.
 
 from __future__ import annotations
 
-from .executors import WorkerPool, run_tasks
+from .executors import WorkerPool, progress_lines, run_tasks
 from .seeds import task_seeds
 from .store import FORMAT_VERSION, ResultStore, study_fingerprint, to_json_value
 
@@ -22,6 +22,7 @@ __all__ = [
     "FORMAT_VERSION",
     "ResultStore",
     "WorkerPool",
+    "progress_lines",
     "run_tasks",
     "study_fingerprint",
     "task_seeds",

@@ -34,7 +34,7 @@ from typing import Any
 from ..errors import MapofError, ParameterError
 from .store import ResultStore, fn_name, study_fingerprint, to_json_value
 
-__all__ = ["WorkerPool", "run_tasks"]
+__all__ = ["WorkerPool", "progress_lines", "run_tasks"]
 
 Task = dict[str, Any]
 Pairs = list[tuple[str, Any]]
@@ -359,3 +359,19 @@ def run_tasks(
         if store is not None:
             store.close()
     return [done[t["key"]] for t in tasks]
+
+
+def progress_lines(say: Callable[[str], None], line: Callable[[int], str],
+                   every: int = 256) -> Callable[[int], None]:
+    """A ``progress`` callback of :func:`run_tasks` or of ``safety.region.certify_region``
+    (``n`` more tasks done) that says ``line(total)`` each time the total passes a
+    multiple of ``every``: a long map prints a line every few hundred boxes, not one per
+    box."""
+    done = [0]
+
+    def advance(n: int) -> None:
+        before, done[0] = done[0], done[0] + int(n)
+        if done[0] // every > before // every:
+            say(line(done[0]))
+
+    return advance

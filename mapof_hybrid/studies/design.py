@@ -46,6 +46,7 @@ from ..errors import MapofError, ParameterError
 from ..model import paper
 from ..model.params import DwellTimes, Gains, Scenario
 from ..model.supervisor import Rules
+from ..runtime import progress_lines
 from .design_screen import outside_rules, sample_runs, screen_task
 from .design_space import (
     CERTIFIED_RULES,
@@ -226,25 +227,13 @@ def certify_candidate(design: Design, sclass: ScenarioClass, *,
         rm = certify_region(sclass.scenario, design.gains, sclass.geometry, design.dwell,
                             sclass.lo, sclass.hi, rules=design.rules.value,
                             radius=sclass.radius, horizon=sclass.horizon,
-                            **({"progress": _box_counter(progress)}
+                            **({"progress": progress_lines(
+                                progress, lambda n: f"  {n} boxes of the region map decided")}
                                if progress is not None else {}),
                             **opts)
         safety = _json_map(rm)
         safety.setdefault("method", getattr(rm, "method", opts.get("method", "set")))
     return {"stability": stab, "safety": safety}
-
-
-def _box_counter(say: Callable[[str], None], every: int = 256) -> Callable[[int], None]:
-    """The region certifier's progress (boxes decided since the last call) as a line every
-    ``every`` boxes."""
-    done = [0]
-
-    def tick(k: int) -> None:
-        before, done[0] = done[0], done[0] + int(k)
-        if done[0] // every > before // every:
-            say(f"  {done[0]} boxes of the region map decided")
-
-    return tick
 
 
 def pareto_front(points: Sequence[tuple[float, float]]) -> list[int]:
