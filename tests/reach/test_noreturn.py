@@ -199,19 +199,24 @@ def test_a_start_pulled_back_across_a_line_is_not_held_past_its_return():
     assert 0.0 < held < t_back
 
 
-def test_a_box_with_and_without_a_short_visit_to_a_security_circle_is_decided_under_prompt():
-    # leaf of the prompt map of 0.3.5 left unknown: the re-entry branch after the exit
+@pytest.mark.parametrize("rules, forks", [("prompt", True), ("corollary", True),
+                                          ("theorem", False)])
+def test_a_box_with_and_without_a_short_visit_to_a_security_circle_is_decided(rules, forks):
+    # leaf of the prompt map of 0.3.5 left unknown: the re-entry branch after the exit;
+    # under PROMPT and COROLLARY its starts take two sequences (a visit of a few ms to
+    # mode 4 or none), under THEOREM the sampled starts take one
     lo, hi = (-5.28125, -3.6328125, 0.0, 0.0), (-5.265625, -3.625, 0.0, 0.0)
-    b = box_bound(SC, paper.GAINS, paper.GEOMETRY, paper.DWELL, lo, hi, rules="prompt")
+    b = box_bound(SC, paper.GAINS, paper.GEOMETRY, paper.DWELL, lo, hi, rules=rules)
     assert b.clearance_lower_bound is not None and b.reaches_target, b.reason
     rng = np.random.default_rng(0)
     seqs, worst = set(), math.inf
     for p in rng.uniform(lo, hi, (40, 4)):
         tr = simulate(dataclasses.replace(SC, start=(p[0], p[1])), paper.GAINS,
-                      paper.GEOMETRY, paper.DWELL, rules="prompt")
+                      paper.GEOMETRY, paper.DWELL, rules=rules)
         seqs.add(tuple(int(e.to_mode) for e in tr.events))
         worst = min(worst, min(d for d, _ in tr.min_distance))
-    assert len(seqs) >= 2  # starts that visit r_m for milliseconds and starts that do not
+    if forks:
+        assert len(seqs) >= 2  # starts that visit r_m for milliseconds and some that do not
     assert b.clearance_lower_bound <= worst
 
 
